@@ -29,10 +29,12 @@ OpenSim has ``s(x) = min(x, 1)``; sinew uses (``b_f`` = ``transition_smoothing``
 
     s(x) = x + (1 - x) (1 - tanh(b_f (1 - x))) / 2
 
-which is C-infinity, equals 1 at x = 1, and differs from ``min(x, 1)`` by at most
-``0.139 / b_f`` (at ``|x - 1| = 0.64 / b_f``) and by less than ``|x - 1| exp(-2 b_f |x - 1|)``
-everywhere, i.e. below 6e-7 for ``|x - 1| >= 0.7`` with the default ``b_f = 10``. With
-``c = 0`` the Hunt–Crossley factor is 1, as in OpenSim (where ``tanh(+inf) = 1``).
+which is C-infinity, equals 1 at x = 1, has ``|s''| <= b_f``, and differs from ``min(x, 1)``
+by at most ``0.1392 / b_f`` (at ``|x - 1| = 0.64 / b_f``) and by less than
+``|x - 1| exp(-2 b_f |x - 1|)`` everywhere: below 6e-7 for ``|x - 1| >= 0.7`` with the
+default ``b_f = 10``. The friction force therefore differs from OpenSim's by at most 1.4 %
+of ``mu f_HC`` near ``v_slip = v_trans`` and agrees to 1e-6 outside ``0.3 < v_rel < 1.7``.
+With ``c = 0`` the Hunt–Crossley factor is 1, as in OpenSim (where ``tanh(+inf) = 1``).
 
 Where the force acts
 --------------------
@@ -125,7 +127,7 @@ def smooth_saturation(x: ArrayLike, smoothing: float) -> ArrayLike:
     x : float or casadi expression
         Argument (-).
     smoothing : float
-        Steepness ``b`` (-); the deviation from ``min(x, 1)`` is at most ``0.139 / b``.
+        Steepness ``b`` (-); the deviation from ``min(x, 1)`` is at most ``0.1392 / b``.
 
     Returns
     -------

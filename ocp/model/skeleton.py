@@ -27,6 +27,7 @@ Examples
 from __future__ import annotations
 
 import functools
+import re
 
 import casadi as ca
 import numpy as np
@@ -36,6 +37,12 @@ from .spec import JOINT_MOTIONS, ModelSpec, TransformSpec, axis_rotation
 
 GROUND = "ground"
 _ALIGNED = {(1.0, 0.0, 0.0): "X", (0.0, 1.0, 0.0): "Y", (0.0, 0.0, 1.0): "Z"}
+
+
+def function_name(*parts: str) -> str:
+    """A valid CasADi Function name from parts (letters, digits, single underscores)."""
+    name = re.sub(r"[^0-9A-Za-z]+", "_", "_".join(parts)).strip("_")
+    return name if name[:1].isalpha() else f"f_{name}"
 
 
 def point_force_wrench(point, force):
@@ -205,7 +212,7 @@ class Skeleton:
     def _function(self, name, inputs, outputs, in_names, out_names) -> ca.Function:
         if name not in self._functions_cache:
             s = self._sym
-            self._functions_cache[name] = ca.Function(name, [s[k] for k in inputs], outputs(s), in_names, out_names)
+            self._functions_cache[name] = ca.Function(function_name(name), [s[k] for k in inputs], outputs(s), in_names, out_names)
         return self._functions_cache[name]
 
     # ------------------------------------------------------------------ dynamics
@@ -305,7 +312,7 @@ class Skeleton:
         if name not in self._functions_cache:
             q, r = self._sym["q"], ca.SX.sym("r", 3)
             p = self.frame_position(body)(q) + ca.mtimes(self.frame_rotation(body)(q), r)
-            self._functions_cache[name] = ca.Function(name, [q, r], [p], ["q", "r"], ["position"])
+            self._functions_cache[name] = ca.Function(function_name(name), [q, r], [p], ["q", "r"], ["position"])
         return self._functions_cache[name]
 
     @property
