@@ -294,3 +294,59 @@ def _force_and_point(p: SmoothContactParameters, c, vc, o, n, vh, w):
     # Simbody's `force` acts on the half-space; the sphere gets its opposite.
     force_on_half_space = f_normal * n + f_friction * v_tangent / v_slip
     return -force_on_half_space, point
+
+
+def contact_forces_function(skeleton, name: str = "contact_forces") -> ca.Function:
+    """All contact spheres of a model as one Function of the skeleton state.
+
+    Parameters
+    ----------
+    skeleton : ocp.model.skeleton.Skeleton
+        Its ``spec.contact_spheres`` and ``spec.half_spaces`` are used; each sphere's
+        parameters are the model file's, with OpenSim's defaults for the rest.
+    name : str
+        Name of the Function.
+
+    Returns
+    -------
+    casadi.Function
+        ``name(q, v) -> (force[3 x n_spheres] N, point[3 x n_spheres] m, wrench[6 x n_bodies])``
+        in ground. ``wrench`` holds, per body in ``skeleton.body_names`` order, the contact
+        wrenches about the ground origin (``[force; moment]``): each sphere's force acts on the
+        sphere's body at its contact point and minus it on the half-space's body. Pass it
+        as the ``wrench`` input of ``skeleton.inverse_dynamics`` / ``forward_dynamics``.
+    """
+    from .skeleton import point_force_wrench
+
+    spec = skeleton.spec
+    half_spaces = {h.name: h for h in spec.half_spaces}
+    q = ca.SX.sym("q", skeleton.n_q)
+    v = ca.SX.sym("v", skeleton.n_q)
+    nb = len(skeleton.body_names)
+    wrench = ca.SX.zeros(6, nb)
+    forces, points = [], []
+    for sphere in spec.contact_spheres:
+        hs = half_spaces[sphere.half_space]
+        params = SmoothContactParameters(**sphere.parameters)
+        center = skeleton.frame_position(sphere.name)(q)
+        v_center, omega = skeleton.frame_velocity(sphere.name)(q, v)
+        origin = skeleton.frame_position(hs.name)(q)
+        normal = half_space_normal_from_frame(skeleton.frame_rotation(hs.name)(q))
+        # velocity of the half-space's material point at the contact point: needs the point
+        # first, so evaluate with the plane at rest, then (if the plane moves) again.
+        force, point = sphere_half_space_force(params, center, v_center, origin, normal,
+                                               angular_velocity=omega)
+        if hs.body != "ground":
+            v_origin, omega_hs = skeleton.frame_velocity(hs.name)(q, v)
+            v_plane = v_origin + ca.cross(omega_hs, point - origin)
+            force, point = sphere_half_space_force(params, center, v_center, origin, normal,
+                                                   plane_velocity=v_plane, angular_velocity=omega)
+        w = point_force_wrench(point, force)
+        wrench[:, skeleton.body_names.index(sphere.body)] += w
+        if hs.body != "ground":
+            wrench[:, skeleton.body_names.index(hs.body)] -= w
+        forces.append(force)
+        points.append(point)
+    return ca.Function(name, [q, v], [ca.horzcat(*forces) if forces else ca.SX(3, 0),
+                                      ca.horzcat(*points) if points else ca.SX(3, 0), wrench],
+                       ["q", "v"], ["force", "point", "wrench"])

@@ -416,3 +416,35 @@ def test_invalid_parameters_raise():
         SmoothContactParameters(radius=0.01, stiffness=-1.0)
     with pytest.raises(ValueError, match="constant_contact_force"):
         SmoothContactParameters(radius=0.01, constant_contact_force=0.0)
+
+
+def test_model_contact_forces_enter_dynamics_as_body_wrenches():
+    """leg3 standing on its contact spheres: forces push up when a sphere indents the floor,
+    and their wrench in inverse dynamics equals -Jᵀ f at the contact points."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from ocp.model import load_model
+    from ocp.model.contact import contact_forces_function
+    from ocp.model.skeleton import Skeleton
+
+    sk = Skeleton(load_model(Path(__file__).resolve().parents[2] / "models/leg3/model.yaml"))
+    contact = contact_forces_function(sk)
+    q = sk.default_q.copy()
+    heel_y = float(sk.frame_position("heel_sphere")(q)[1])
+    q[sk.coordinate_names.index("pelvis_ty")] -= heel_y - 0.025 + 0.002  # 2 mm indentation
+    v = np.zeros(sk.n_q)
+    force, point, wrench = (np.array(x) for x in contact(q, v))
+    assert force.shape == (3, 2)
+    assert force[1, 0] > 10.0 and force[1, 1] > 10.0  # both spheres pushed up (y), > 10 N
+    assert abs(point[1, 0]) < 0.002  # contact point within the indentation of the floor plane
+    tau_w = np.array(sk.inverse_dynamics(q, v, 0 * v, wrench) - sk.inverse_dynamics(q, v, 0 * v, 0)).ravel()
+    expected = np.zeros(sk.n_q)
+    for k in range(2):
+        body_point = np.array(sk.frame_position("foot")(q)).ravel()
+        J = np.array(sk.frame_jacobian("foot")(q))
+        r = point[:, k] - body_point
+        J_point = J[:3] - np.cross(r, J[3:].T).T  # velocity of the material point at the contact
+        expected -= J_point.T @ force[:, k]
+    assert np.allclose(tau_w, expected, atol=1e-9 * (1 + np.abs(expected).max()))
