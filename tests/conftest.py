@@ -9,7 +9,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 YAML_MODELS = sorted((ROOT / "models").glob("*/model.yaml"))
 OSIM_MODELS = sorted((ROOT / "models").glob("opensim/*.osim"))
-ALL_MODELS = YAML_MODELS + OSIM_MODELS
+TEST_MODELS = sorted((ROOT / "tests" / "data" / "models").glob("*/model.yaml"))
+ALL_MODELS = YAML_MODELS + TEST_MODELS + OSIM_MODELS
 
 
 def model_id(path: Path) -> str:

@@ -6,15 +6,14 @@ the key (``models/leg/model.yaml: bodies.thigh.mass``) and saying what was expec
 from __future__ import annotations
 
 import difflib
-import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from ..errors import InputError
+from ..yamlio import Reader, describe, read_yaml, unknown_name
 from .spec import (JOINT_COORDINATE_COUNT, JOINT_MOTIONS, BodySpec, ContactSphereSpec,
                    CoordinateSpec, HalfSpaceSpec, JointSpec, ModelSpec, Offset, PointSpec,
                    TransformSpec)
@@ -23,118 +22,6 @@ GROUND = "ground"
 CONTACT_PARAMETERS = ("radius", "stiffness", "dissipation", "static_friction", "dynamic_friction",
                       "viscous_friction", "transition_velocity", "constant_contact_force",
                       "hertz_smoothing", "hunt_crossley_smoothing")
-
-
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that rejects duplicate mapping keys instead of keeping the last one."""
-
-
-def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
-    seen: dict[Any, int] = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {key!r} (first at line {seen[key] + 1})", key_node.start_mark)
-        seen[key] = key_node.start_mark.line
-    return loader.construct_mapping(node, deep)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-# YAML 1.1 (PyYAML) reads 1e6 and 1.0e6 as strings; accept them as floats, as YAML 1.2 does.
-_UniqueKeyLoader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
-_UniqueKeyLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-                    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-                    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-                    |[-+]?\.(?:inf|Inf|INF)
-                    |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."))
-
-
-def read_yaml(path: str | Path) -> Any:
-    """Parse a YAML file; syntax errors and duplicate keys become InputError with the line."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(str(path), "file not found" if not path.exists() else "not a file")
-    try:
-        with path.open(encoding="utf-8") as fh:
-            return yaml.load(fh, Loader=_UniqueKeyLoader)  # noqa: S506 - SafeLoader subclass
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        raise InputError(where, f"YAML syntax error: {exc.problem or exc.context}") from None
-    except yaml.YAMLError as exc:
-        raise InputError(str(path), f"YAML error: {exc}") from None
-
-
-class _Reader:
-    """Typed access to a parsed YAML mapping with key-path error messages."""
-
-    def __init__(self, file: str):
-        self.file = file
-
-    def where(self, key: str) -> str:
-        return f"{self.file}: {key}" if key else self.file
-
-    def fail(self, key: str, message: str):
-        raise InputError(self.where(key), message)
-
-    def mapping(self, value: Any, key: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()):
-        if not isinstance(value, Mapping):
-            self.fail(key, f"expected a mapping with keys {', '.join(allowed)}, got {_kind(value)}")
-        for k in value:
-            if k not in allowed:
-                near = difflib.get_close_matches(str(k), allowed, n=1)
-                hint = f"; did you mean '{near[0]}'?" if near else f"; valid keys: {', '.join(allowed)}"
-                self.fail(_join(key, k), f"unknown key '{k}'{hint}")
-        for k in required:
-            if k not in value:
-                self.fail(_join(key, k), "missing required key")
-        return value
-
-    def number(self, value: Any, key: str, unit: str, *, minimum: float | None = None,
-               positive: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(key, f"expected a number in {unit} (SI units, no unit strings), got {_kind(value)}")
-        x = float(value)
-        if not np.isfinite(x):
-            self.fail(key, f"expected a finite number in {unit}, got {value}")
-        if positive and x <= 0:
-            self.fail(key, f"expected a positive number in {unit}, got {value}")
-        if minimum is not None and x < minimum:
-            self.fail(key, f"expected a number >= {minimum} {unit}, got {value}")
-        return x
-
-    def vector(self, value: Any, key: str, unit: str, n: int | tuple[int, ...] = 3) -> tuple[float, ...]:
-        sizes = (n,) if isinstance(n, int) else n
-        if not isinstance(value, (list, tuple)) or len(value) not in sizes:
-            self.fail(key, f"expected a list of {' or '.join(map(str, sizes))} numbers in {unit}, "
-                           f"got {_kind(value)}")
-        return tuple(self.number(v, f"{key}[{i}]", unit) for i, v in enumerate(value))
-
-    def name(self, value: Any, key: str) -> str:
-        if not isinstance(value, str) or not value.strip():
-            self.fail(key, f"expected a non-empty name, got {_kind(value)}")
-        return value
-
-    def boolean(self, value: Any, key: str) -> bool:
-        if not isinstance(value, bool):
-            self.fail(key, f"expected true or false, got {_kind(value)}")
-        return value
-
-
-def _join(key: str, sub: Any) -> str:
-    return f"{key}.{sub}" if key else str(sub)
-
-
-def _kind(value: Any) -> str:
-    if isinstance(value, str):
-        return f"the string {value!r}"
-    if value is None:
-        return "nothing (null)"
-    return f"{type(value).__name__} {value!r}" if not isinstance(value, (dict, list)) else type(value).__name__
 
 
 def validate_inertia(I: np.ndarray, where: str, mass: float) -> None:
@@ -163,7 +50,7 @@ def load_model_yaml(path: str | Path) -> ModelSpec:
     """Read and validate a ``model.yaml`` file (schema in docs/model_yaml.md)."""
     path = Path(path)
     data = read_yaml(path)
-    r = _Reader(str(path))
+    r = Reader(str(path))
     data = r.mapping(data, "", ("name", "gravity", "bodies", "joints", "points", "contact"),
                      required=("bodies", "joints"))
     name = r.name(data.get("name", path.parent.name), "name")
@@ -184,9 +71,9 @@ def load_model_yaml(path: str | Path) -> ModelSpec:
     return spec
 
 
-def _bodies(r: _Reader, data: Any, folder: Path) -> list[BodySpec]:
+def _bodies(r: Reader, data: Any, folder: Path) -> list[BodySpec]:
     if not isinstance(data, Mapping) or not data:
-        r.fail("bodies", f"expected a non-empty mapping of body name to properties, got {_kind(data)}")
+        r.fail("bodies", f"expected a non-empty mapping of body name to properties, got {describe(data)}")
     out = []
     for name, b in data.items():
         key = f"bodies.{name}"
@@ -211,7 +98,7 @@ def _bodies(r: _Reader, data: Any, folder: Path) -> list[BodySpec]:
     return out
 
 
-def _mesh_body(r: _Reader, name: str, b: Mapping, key: str, folder: Path) -> BodySpec:
+def _mesh_body(r: Reader, name: str, b: Mapping, key: str, folder: Path) -> BodySpec:
     from .mass_properties import mesh_mass_properties  # trimesh is imported only when needed
 
     if "density" not in b:
@@ -225,7 +112,7 @@ def _mesh_body(r: _Reader, name: str, b: Mapping, key: str, folder: Path) -> Bod
     return BodySpec(name, float(props.mass), tuple(map(float, props.com)), tuple(map(tuple, I)))
 
 
-def _offset(r: _Reader, value: Any, key: str) -> Offset:
+def _offset(r: Reader, value: Any, key: str) -> Offset:
     if value is None:
         return Offset()
     value = r.mapping(value, key, ("translation", "rotation"))
@@ -233,7 +120,7 @@ def _offset(r: _Reader, value: Any, key: str) -> Offset:
                   r.vector(value.get("rotation", [0, 0, 0]), f"{key}.rotation", "rad (body-fixed XYZ)"))
 
 
-def _unit_axis(r: _Reader, value: Any, key: str) -> tuple[float, float, float]:
+def _unit_axis(r: Reader, value: Any, key: str) -> tuple[float, float, float]:
     axis = np.array(r.vector(value, key, "(unit vector)"))
     norm = np.linalg.norm(axis)
     if norm < 1e-12:
@@ -241,9 +128,9 @@ def _unit_axis(r: _Reader, value: Any, key: str) -> tuple[float, float, float]:
     return tuple(axis / norm)
 
 
-def _coordinates(r: _Reader, value: Any, key: str, translational: list[bool]) -> tuple[CoordinateSpec, ...]:
+def _coordinates(r: Reader, value: Any, key: str, translational: list[bool]) -> tuple[CoordinateSpec, ...]:
     if not isinstance(value, list):
-        r.fail(key, f"expected a list of coordinates (names or mappings), got {_kind(value)}")
+        r.fail(key, f"expected a list of coordinates (names or mappings), got {describe(value)}")
     out = []
     for i, c in enumerate(value):
         ck = f"{key}[{i}]"
@@ -264,9 +151,9 @@ def _coordinates(r: _Reader, value: Any, key: str, translational: list[bool]) ->
     return tuple(out)
 
 
-def _joints(r: _Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
+def _joints(r: Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
     if not isinstance(data, Mapping) or not data:
-        r.fail("joints", f"expected a non-empty mapping of joint name to properties, got {_kind(data)}")
+        r.fail("joints", f"expected a non-empty mapping of joint name to properties, got {describe(data)}")
     types = tuple(JOINT_MOTIONS)
     out = []
     for name, j in data.items():
@@ -282,9 +169,9 @@ def _joints(r: _Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
         parent = r.name(j["parent"], f"{key}.parent")
         child = r.name(j["child"], f"{key}.child")
         if parent != GROUND and parent not in bodies:
-            _unknown(r, f"{key}.parent", parent, "body", [GROUND, *bodies])
+            unknown_name(r, f"{key}.parent", parent, "body", [GROUND, *bodies])
         if child not in bodies:
-            _unknown(r, f"{key}.child", child, "body", sorted(bodies))
+            unknown_name(r, f"{key}.child", child, "body", sorted(bodies))
         axis = transforms = None
         if jtype in ("revolute", "prismatic"):
             if "axis" not in j:
@@ -300,13 +187,13 @@ def _joints(r: _Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
                 r.fail(f"{key}.transforms", "a custom joint needs a list of transforms")
             tr_raw = j["transforms"]
             if not isinstance(tr_raw, list):
-                r.fail(f"{key}.transforms", f"expected a list of transforms, got {_kind(tr_raw)}")
+                r.fail(f"{key}.transforms", f"expected a list of transforms, got {describe(tr_raw)}")
             transforms = []
             for i, t in enumerate(tr_raw):
                 tk = f"{key}.transforms[{i}]"
                 t = r.mapping(t, tk, ("type", "axis", "coordinate", "function"), required=("type", "axis"))
                 if t["type"] not in ("rotation", "translation"):
-                    r.fail(f"{tk}.type", f"expected 'rotation' or 'translation', got {_kind(t['type'])}")
+                    r.fail(f"{tk}.type", f"expected 'rotation' or 'translation', got {describe(t['type'])}")
                 coordinate = t.get("coordinate")
                 fn_spec = t.get("function", {"type": "linear", "slope": 1.0, "intercept": 0.0})
                 fn = function_from_spec(fn_spec, r.where(f"{tk}.function"))
@@ -324,7 +211,7 @@ def _joints(r: _Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
             declared = {c.name for c in coords}
             for i, t in enumerate(transforms):
                 if t.coordinate is not None and t.coordinate not in declared:
-                    _unknown(r, f"{key}.transforms[{i}].coordinate", t.coordinate, "coordinate of this joint",
+                    unknown_name(r, f"{key}.transforms[{i}].coordinate", t.coordinate, "coordinate of this joint",
                              sorted(declared))
         else:
             n = JOINT_COORDINATE_COUNT[jtype]
@@ -346,13 +233,7 @@ def _joints(r: _Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
     return out
 
 
-def _unknown(r: _Reader, key: str, value: str, what: str, valid) -> None:
-    near = difflib.get_close_matches(value, list(valid), n=1)
-    hint = f"; did you mean '{near[0]}'?" if near else f"; known: {', '.join(valid)}"
-    r.fail(key, f"unknown {what} '{value}'{hint}")
-
-
-def _tree_order(r: _Reader, bodies: list[BodySpec], joints: list[JointSpec]) -> list[str]:
+def _tree_order(r: Reader, bodies: list[BodySpec], joints: list[JointSpec]) -> list[str]:
     """Bodies in depth-first order from ground; errors for bodies with 0 or 2+ joints and cycles."""
     parent_of: dict[str, str] = {}
     for j in joints:
@@ -384,21 +265,21 @@ def _tree_order(r: _Reader, bodies: list[BodySpec], joints: list[JointSpec]) -> 
     return order
 
 
-def _points(r: _Reader, data: Any, known: set[str]) -> tuple[PointSpec, ...]:
+def _points(r: Reader, data: Any, known: set[str]) -> tuple[PointSpec, ...]:
     if not isinstance(data, Mapping):
-        r.fail("points", f"expected a mapping of point name to {{body, location}}, got {_kind(data)}")
+        r.fail("points", f"expected a mapping of point name to {{body, location}}, got {describe(data)}")
     out = []
     for name, p in data.items():
         key = f"points.{name}"
         p = r.mapping(p, key, ("body", "location"), required=("body", "location"))
         body = r.name(p["body"], f"{key}.body")
         if body not in known:
-            _unknown(r, f"{key}.body", body, "body", sorted(known))
+            unknown_name(r, f"{key}.body", body, "body", sorted(known))
         out.append(PointSpec(r.name(name, key), body, r.vector(p["location"], f"{key}.location", "m")))
     return tuple(out)
 
 
-def _contact(r: _Reader, data: Any, known: set[str]):
+def _contact(r: Reader, data: Any, known: set[str]):
     data = r.mapping(data, "contact", ("half_spaces", "spheres"))
     half_spaces = []
     for name, h in (data.get("half_spaces") or {}).items():
@@ -406,7 +287,7 @@ def _contact(r: _Reader, data: Any, known: set[str]):
         h = r.mapping(h, key, ("body", "translation", "rotation"), required=("body",))
         body = r.name(h["body"], f"{key}.body")
         if body not in known:
-            _unknown(r, f"{key}.body", body, "body", sorted(known))
+            unknown_name(r, f"{key}.body", body, "body", sorted(known))
         frame = _offset(r, {k: v for k, v in h.items() if k != "body"}, key)
         half_spaces.append(HalfSpaceSpec(r.name(name, key), body, frame))
     hs_names = {h.name for h in half_spaces}
@@ -417,10 +298,10 @@ def _contact(r: _Reader, data: Any, known: set[str]):
                       required=("body", "location", "radius", "half_space"))
         body = r.name(s["body"], f"{key}.body")
         if body not in known:
-            _unknown(r, f"{key}.body", body, "body", sorted(known))
+            unknown_name(r, f"{key}.body", body, "body", sorted(known))
         hs = r.name(s["half_space"], f"{key}.half_space")
         if hs not in hs_names:
-            _unknown(r, f"{key}.half_space", hs, "half-space", sorted(hs_names))
+            unknown_name(r, f"{key}.half_space", hs, "half-space", sorted(hs_names))
         units = {"radius": "m", "stiffness": "N/m^2", "dissipation": "s/m", "transition_velocity": "m/s",
                  "constant_contact_force": "N"}
         params = {k: r.number(s[k], f"{key}.{k}", units.get(k, "(dimensionless)"),

@@ -1,0 +1,138 @@
+"""YAML reading with file/key error messages, shared by model and problem files.
+
+:class:`Reader` gives typed access to parsed YAML (numbers with units, vectors, names,
+mappings with allowed keys) and raises :class:`ocp.errors.InputError` naming the file and the
+key path and saying what was expected; unknown keys get the nearest valid key suggested.
+"""
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .errors import InputError
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate mapping keys instead of keeping the last one."""
+
+
+def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (first at line {seen[key] + 1})", key_node.start_mark)
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+# YAML 1.1 (PyYAML) reads 1e6 and 1.0e6 as strings; accept them as floats, as YAML 1.2 does.
+_UniqueKeyLoader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                    |[-+]?\.(?:inf|Inf|INF)
+                    |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Parse a YAML file; syntax errors and duplicate keys become InputError with the line."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(str(path), "file not found" if not path.exists() else "not a file")
+    try:
+        with path.open(encoding="utf-8") as fh:
+            return yaml.load(fh, Loader=_UniqueKeyLoader)  # noqa: S506 - SafeLoader subclass
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+        raise InputError(where, f"YAML syntax error: {exc.problem or exc.context}") from None
+    except yaml.YAMLError as exc:
+        raise InputError(str(path), f"YAML error: {exc}") from None
+
+
+class Reader:
+    """Typed access to a parsed YAML mapping with key-path error messages."""
+
+    def __init__(self, file: str):
+        self.file = file
+
+    def where(self, key: str) -> str:
+        return f"{self.file}: {key}" if key else self.file
+
+    def fail(self, key: str, message: str):
+        raise InputError(self.where(key), message)
+
+    def mapping(self, value: Any, key: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()):
+        if not isinstance(value, Mapping):
+            self.fail(key, f"expected a mapping with keys {', '.join(allowed)}, got {describe(value)}")
+        for k in value:
+            if k not in allowed:
+                near = difflib.get_close_matches(str(k), allowed, n=1)
+                hint = f"; did you mean '{near[0]}'?" if near else f"; valid keys: {', '.join(allowed)}"
+                self.fail(join_key(key, k), f"unknown key '{k}'{hint}")
+        for k in required:
+            if k not in value:
+                self.fail(join_key(key, k), "missing required key")
+        return value
+
+    def number(self, value: Any, key: str, unit: str, *, minimum: float | None = None,
+               positive: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(key, f"expected a number in {unit} (SI units, no unit strings), got {describe(value)}")
+        x = float(value)
+        if not np.isfinite(x):
+            self.fail(key, f"expected a finite number in {unit}, got {value}")
+        if positive and x <= 0:
+            self.fail(key, f"expected a positive number in {unit}, got {value}")
+        if minimum is not None and x < minimum:
+            self.fail(key, f"expected a number >= {minimum} {unit}, got {value}")
+        return x
+
+    def vector(self, value: Any, key: str, unit: str, n: int | tuple[int, ...] = 3) -> tuple[float, ...]:
+        sizes = (n,) if isinstance(n, int) else n
+        if not isinstance(value, (list, tuple)) or len(value) not in sizes:
+            self.fail(key, f"expected a list of {' or '.join(map(str, sizes))} numbers in {unit}, "
+                           f"got {describe(value)}")
+        return tuple(self.number(v, f"{key}[{i}]", unit) for i, v in enumerate(value))
+
+    def name(self, value: Any, key: str) -> str:
+        if not isinstance(value, str) or not value.strip():
+            self.fail(key, f"expected a non-empty name, got {describe(value)}")
+        return value
+
+    def boolean(self, value: Any, key: str) -> bool:
+        if not isinstance(value, bool):
+            self.fail(key, f"expected true or false, got {describe(value)}")
+        return value
+
+
+def join_key(key: str, sub: Any) -> str:
+    return f"{key}.{sub}" if key else str(sub)
+
+
+def describe(value: Any) -> str:
+    if isinstance(value, str):
+        return f"the string {value!r}"
+    if value is None:
+        return "nothing (null)"
+    return f"{type(value).__name__} {value!r}" if not isinstance(value, (dict, list)) else type(value).__name__
+
+
+def unknown_name(r: Reader, key: str, value: str, what: str, valid) -> None:
+    near = difflib.get_close_matches(value, list(valid), n=1)
+    hint = f"; did you mean '{near[0]}'?" if near else f"; known: {', '.join(valid)}"
+    r.fail(key, f"unknown {what} '{value}'{hint}")
+
+
