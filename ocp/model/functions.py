@@ -62,7 +62,7 @@ import numbers
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Union
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -70,12 +70,21 @@ import numpy as np
 from ..errors import InputError
 
 __all__ = [
-    "ScalarFunction", "Constant", "Linear", "SimmSpline", "NaturalCubicSpline", "Polynomial",
-    "Multiplier", "function_from_spec", "function_from_osim", "find_osim_function",
-    "FUNCTION_TYPES", "OSIM_FUNCTION_TAGS",
+    "FUNCTION_TYPES",
+    "OSIM_FUNCTION_TAGS",
+    "Constant",
+    "Linear",
+    "Multiplier",
+    "NaturalCubicSpline",
+    "Polynomial",
+    "ScalarFunction",
+    "SimmSpline",
+    "find_osim_function",
+    "function_from_osim",
+    "function_from_spec",
 ]
 
-Scalar = Union[float, ca.SX, ca.MX]
+Scalar = float | ca.SX | ca.MX
 """A float, or a scalar CasADi SX/MX expression."""
 
 _TINY_NUMBER = 1e-7
@@ -95,11 +104,9 @@ def _is_symbolic(x: Any) -> bool:
 
 
 def _as_float(x: Any) -> float:
-    """A numeric scalar (float, int, numpy scalar, size-1 array, 1x1 DM) as a float."""
-    if isinstance(x, ca.DM):
-        if not x.is_scalar():
-            raise ValueError(f"expected a scalar argument, got a {x.shape[0]}x{x.shape[1]} DM")
-        return float(x)
+    """A numeric scalar (float, int, numpy scalar, 1x1 casadi.DM) as a float."""
+    if isinstance(x, ca.DM) and not x.is_scalar():
+        raise ValueError(f"expected a scalar argument, got a {x.shape[0]}x{x.shape[1]} DM")
     return float(x)
 
 

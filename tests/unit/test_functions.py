@@ -28,8 +28,16 @@ from hypothesis import strategies as st
 
 from ocp.errors import InputError
 from ocp.model.functions import (
-    FUNCTION_TYPES, Constant, Linear, Multiplier, NaturalCubicSpline, Polynomial, SimmSpline,
-    find_osim_function, function_from_osim, function_from_spec,
+    FUNCTION_TYPES,
+    Constant,
+    Linear,
+    Multiplier,
+    NaturalCubicSpline,
+    Polynomial,
+    SimmSpline,
+    find_osim_function,
+    function_from_osim,
+    function_from_spec,
 )
 
 GAIT10 = Path(__file__).resolve().parents[3] / "shared" / "data" / "opensim" / "models" / "gait10dof18musc.osim"
@@ -226,7 +234,7 @@ def _x_range(spec: dict) -> list[float]:
 def spec_to_osim_xml(spec: dict, name: str | None = "function") -> str:
     """OpenSim XML for a spec, in the shapes used by the .osim files (e.g. gait10dof18musc)."""
     attr = f' name="{name}"' if name else ""
-    numbers = lambda values: " ".join(repr(float(v)) for v in values)  # noqa: E731
+    numbers = lambda values: " ".join(repr(float(v)) for v in values)
     kind = spec["type"]
     if kind == "constant":
         return f"<Constant{attr}><value>{spec['value']!r}</value></Constant>"
@@ -384,7 +392,7 @@ def test_float_and_symbolic_evaluation_agree_and_spec_round_trips(spec):
 
 def test_spline_is_c2_inside_and_c1_at_the_ends():
     fn = function_from_spec(SPEC_CASES["spline_knee"], "knee")
-    derivatives = lambda x: casadi_evaluate(fn, [x - 1e-10, x + 1e-10])  # noqa: E731
+    derivatives = lambda x: casadi_evaluate(fn, [x - 1e-10, x + 1e-10])
     for k in fn.x[1:-1]:
         d = derivatives(k)
         assert d["d1"][0] == pytest.approx(d["d1"][1], abs=1e-8)
