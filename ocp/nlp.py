@@ -1,0 +1,108 @@
+"""The frozen hand-off between transcription and solver.
+
+Decision vector ``w`` (scaled: physical value = scale × w entry), in this order:
+
+1. states ``X`` (n_states × n_points, column-major: one grid point after another),
+2. controls ``U`` (n_controls × n_u_points), 3. algebraics ``Z`` (n_algebraics × n_u_points),
+4. the final time (if free).
+
+``n_points = 1 + n_intervals × points_per_interval``; ``n_u_points = n_points`` except for
+Radau, whose first grid point has no controls/algebraics of its own (``n_points − 1``).
+Constraints ``g`` (lbg ≤ g ≤ ubg): defects (n_states × points_per_interval × n_intervals),
+algebraic residuals, path constraints, endpoint constraints; every row has a label with the
+file/key it comes from (``g_labels``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+
+@dataclass(frozen=True)
+class VarLayout:
+    """Where each block of variables sits in ``w``, and its names and scales."""
+
+    state_names: tuple[str, ...]
+    control_names: tuple[str, ...]
+    algebraic_names: tuple[str, ...]
+    n_points: int
+    n_u_points: int
+    tf_index: int | None
+    n_w: int
+    scale: np.ndarray  # (n_w,)
+
+    @property
+    def x_slice(self) -> slice:
+        return slice(0, len(self.state_names) * self.n_points)
+
+    @property
+    def u_slice(self) -> slice:
+        s = self.x_slice.stop
+        return slice(s, s + len(self.control_names) * self.n_u_points)
+
+    @property
+    def z_slice(self) -> slice:
+        s = self.u_slice.stop
+        return slice(s, s + len(self.algebraic_names) * self.n_u_points)
+
+    def unpack(self, w: np.ndarray) -> dict[str, np.ndarray]:
+        """Physical values from a scaled decision vector: X, U, Z (rows = names) and tf."""
+        v = np.asarray(w, dtype=float).ravel() * self.scale
+        out = {
+            "X": v[self.x_slice].reshape(self.n_points, -1).T,
+            "U": v[self.u_slice].reshape(self.n_u_points, -1).T if self.control_names else np.zeros((0, self.n_u_points)),
+            "Z": v[self.z_slice].reshape(self.n_u_points, -1).T if self.algebraic_names else np.zeros((0, self.n_u_points)),
+        }
+        out["tf"] = float(v[self.tf_index]) if self.tf_index is not None else None
+        return out
+
+    def pack(self, X: np.ndarray, U: np.ndarray, Z: np.ndarray, tf: float | None) -> np.ndarray:
+        """Scaled decision vector from physical values (inverse of :meth:`unpack`)."""
+        v = np.zeros(self.n_w)
+        v[self.x_slice] = np.asarray(X, float).T.ravel()
+        if self.control_names:
+            v[self.u_slice] = np.asarray(U, float).T.ravel()
+        if self.algebraic_names:
+            v[self.z_slice] = np.asarray(Z, float).T.ravel()
+        if self.tf_index is not None:
+            v[self.tf_index] = tf
+        return v / self.scale
+
+
+@dataclass(frozen=True)
+class NLP:
+    """Ipopt's problem: ``min f(w) s.t. lbw ≤ w ≤ ubw, lbg ≤ g(w) ≤ ubg`` plus metadata."""
+
+    w: ca.MX
+    f: ca.MX
+    g: ca.MX
+    lbw: np.ndarray
+    ubw: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    layout: VarLayout
+    g_labels: tuple[str, ...]
+    time: ca.Function             # tf -> grid times (n_points)
+    objective_terms: ca.Function  # w -> {goal name: weighted value}
+    goal_names: tuple[str, ...]
+    build_time_s: float = 0.0
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def n_variables(self) -> int:
+        return int(self.w.numel())
+
+    @property
+    def n_constraints(self) -> int:
+        return int(self.g.numel())
+
+    def summary(self) -> str:
+        jac = ca.Function("jac_g", [self.w], [ca.jacobian(self.g, self.w)])
+        nnz = jac.sparsity_out(0).nnz()
+        lay = self.layout
+        return (f"NLP: {self.n_variables} variables ({len(lay.state_names)} states × {lay.n_points} points, "
+                f"{len(lay.control_names)} controls and {len(lay.algebraic_names)} algebraics × {lay.n_u_points}"
+                f"{', free final time' if lay.tf_index is not None else ''}), {self.n_constraints} constraints, "
+                f"constraint Jacobian {nnz} nonzeros ({100.0 * nnz / max(1, self.n_variables * self.n_constraints):.3f}% dense)")

@@ -1,0 +1,1 @@
+"""Optimal-control problems: YAML spec (plain data) → Problem (model + goals + constraints)."""

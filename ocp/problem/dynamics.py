@@ -1,0 +1,173 @@
+"""Dynamics models: what the transcription may ask of a model (DESIGN.md's DynamicsModel).
+
+A model exposes named variables and CasADi Functions of one grid point's
+``(x, z, u, p)`` — states, algebraic variables, controls and parameters:
+
+- ``dynamics(x, z, u, p) -> xdot`` (the state derivative),
+- ``residual(x, z, u, p) -> r`` (algebraic equations ``r = 0``; empty when none),
+- ``output(name)(x, z, u, p)`` for any named physical quantity.
+
+:class:`TorqueDriven` is a skeleton moved by ideal coordinate actuators
+(``tau_i = optimal_force_i * control_i``) and, when the model has contact spheres, smooth
+ground contact. In *implicit* mode (default) the accelerations are algebraic variables
+``/qddot/*`` and the residual is inverse dynamics minus applied forces; in *explicit* mode
+the state derivative uses forward dynamics.
+"""
+from __future__ import annotations
+
+import difflib
+import functools
+import re
+
+import casadi as ca
+import numpy as np
+
+from ..errors import InputError
+from ..model.skeleton import Skeleton
+from ..problem.spec import ActuatorSpec
+
+INF = np.inf
+
+
+class TorqueDriven:
+    """Skeleton + ideal coordinate actuators (+ contact); see module docstring.
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    actuators : sequence of ActuatorSpec
+        Actuated coordinates (exact names or regular expressions), optimal force (N m or N)
+        and control bounds (-).
+    mode : {"implicit", "explicit"}
+    contact : bool
+        Include the model's contact spheres (if any).
+    where : str
+        File/key prefix for error messages.
+    """
+
+    def __init__(self, skeleton: Skeleton, actuators, mode: str = "implicit", contact: bool = True, where: str = ""):
+        self.skeleton = sk = skeleton
+        self.mode = mode
+        self.actuators: list[tuple[str, ActuatorSpec]] = []
+        for act in actuators:
+            matches = [c for c in sk.coordinate_names if re.fullmatch(act.coordinate, c)]
+            if not matches:
+                near = difflib.get_close_matches(act.coordinate, sk.coordinate_names, n=1)
+                raise InputError(f"{where}dynamics.actuators.{act.coordinate}", "matches no coordinate" + (
+                    f"; did you mean '{near[0]}'?" if near else f"; coordinates: {', '.join(sk.coordinate_names)}"))
+            self.actuators += [(c, act) for c in matches if c not in {a for a, _ in self.actuators}]
+        self.has_contact = contact and bool(sk.spec.contact_spheres)
+        coords = sk.coordinate_names
+        self.state_names = [f"/q/{c}" for c in coords] + [f"/qdot/{c}" for c in coords]
+        self.control_names = [f"/control/{c}" for c, _ in self.actuators]
+        self.algebraic_names = [f"/qddot/{c}" for c in coords] if mode == "implicit" else []
+        self.parameter_names: list[str] = []
+
+    # ------------------------------------------------------------------ bounds
+    def default_bounds(self, name: str) -> tuple[float, float]:
+        """Model defaults: coordinate ranges for /q, actuator bounds for controls, else unbounded."""
+        kind, _, rest = name[1:].partition("/")
+        if kind == "q":
+            c = self.skeleton.spec.coordinates[self.skeleton.coordinate_names.index(rest)]
+            return c.range
+        if kind == "control":
+            return next(a.bounds for c, a in self.actuators if c == rest)
+        return -INF, INF
+
+    # ------------------------------------------------------------------ functions
+    @functools.cached_property
+    def _symbols(self):
+        n = self.skeleton.n_q
+        x = ca.SX.sym("x", 2 * n)
+        z = ca.SX.sym("z", len(self.algebraic_names))
+        u = ca.SX.sym("u", len(self.control_names))
+        p = ca.SX.sym("p", 0)
+        q, v = x[:n], x[n:]
+        tau = ca.SX.zeros(n)
+        for k, (c, act) in enumerate(self.actuators):
+            tau[self.skeleton.coordinate_names.index(c)] += act.optimal_force * u[k]
+        W = self._contact(q, v)[2] if self.has_contact else ca.SX.zeros(6, len(self.skeleton.body_names))
+        if self.mode == "implicit":
+            a = z
+        else:
+            a = self.skeleton.forward_dynamics(q, v, tau, W)
+        return dict(x=x, z=z, u=u, p=p, q=q, v=v, a=a, tau=tau, W=W)
+
+    @functools.cached_property
+    def _contact(self) -> ca.Function:
+        from ..model.contact import contact_forces_function
+        return contact_forces_function(self.skeleton)
+
+    def _point_function(self, name: str, expr) -> ca.Function:
+        s = self._symbols
+        return ca.Function(name, [s["x"], s["z"], s["u"], s["p"]], [expr], ["x", "z", "u", "p"], [name])
+
+    @functools.cached_property
+    def dynamics(self) -> ca.Function:
+        """(x, z, u, p) → xdot = [qdot; qddot]."""
+        s = self._symbols
+        return self._point_function("dynamics", ca.vertcat(s["v"], s["a"]))
+
+    @functools.cached_property
+    def residual(self) -> ca.Function:
+        """(x, z, u, p) → inverse dynamics − applied forces (implicit mode; N m or N), else empty."""
+        s = self._symbols
+        if self.mode != "implicit":
+            return self._point_function("residual", ca.SX(0, 1))
+        r = self.skeleton.inverse_dynamics(s["q"], s["v"], s["a"], s["W"]) - s["tau"]
+        return self._point_function("residual", r)
+
+    @functools.lru_cache(maxsize=None)
+    def output(self, name: str) -> ca.Function:
+        """A named output of one grid point, ``name`` or ``name[i]`` for one component.
+
+        Names: ``com_position`` / ``com_velocity`` (3, m, m/s), ``<frame>/position`` and
+        ``<frame>/velocity`` (3; frames are bodies, points, contact spheres),
+        ``generalized_force`` (n_q, applied actuator forces, N m or N),
+        ``acceleration`` (n_q), ``contact/<sphere>/force`` (3, N, on the sphere, ground),
+        ``contact_force`` (3, N, sum over spheres); also any variable name (``/q/hip``).
+        """
+        base, index = name, None
+        m = re.fullmatch(r"(.+)\[(\d+)\]", name)
+        if m:
+            base, index = m.group(1), int(m.group(2))
+        expr = self._output_expr(base)
+        if index is not None:
+            if index >= expr.shape[0]:
+                raise KeyError(f"output '{base}' has {expr.shape[0]} components; index {index} is out of range")
+            expr = expr[index]
+        return self._point_function(re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_") or "output", expr)
+
+    def output_names(self) -> list[str]:
+        frames = self.skeleton.frame_names
+        names = ["com_position", "com_velocity", "generalized_force", "acceleration"]
+        names += [f"{f}/position" for f in frames] + [f"{f}/velocity" for f in frames]
+        if self.has_contact:
+            names += ["contact_force"] + [f"contact/{s.name}/force" for s in self.skeleton.spec.contact_spheres]
+        return names + self.state_names + self.control_names + self.algebraic_names
+
+    def _output_expr(self, base: str):
+        s, sk = self._symbols, self.skeleton
+        for names, vec in ((self.state_names, s["x"]), (self.control_names, s["u"]), (self.algebraic_names, s["z"])):
+            if base in names:
+                return vec[names.index(base)]
+        if base in ("com_position", "com_velocity"):
+            return sk.center_of_mass(s["q"], s["v"])[0 if base == "com_position" else 1]
+        if base == "generalized_force":
+            return s["tau"]
+        if base == "acceleration":
+            return s["a"]
+        if base.endswith("/position") and base[:-9] in sk.frame_names:
+            return sk.frame_position(base[:-9])(s["q"])
+        if base.endswith("/velocity") and base[:-9] in sk.frame_names:
+            return sk.frame_velocity(base[:-9])(s["q"], s["v"])[0]
+        if self.has_contact:
+            spheres = [sp.name for sp in sk.spec.contact_spheres]
+            forces = self._contact(s["q"], s["v"])[0]
+            if base == "contact_force":
+                return ca.sum2(forces)
+            m = re.fullmatch(r"contact/(.+)/force", base)
+            if m and m.group(1) in spheres:
+                return forces[:, spheres.index(m.group(1))]
+        near = difflib.get_close_matches(base, self.output_names(), n=1)
+        raise KeyError(f"unknown output '{base}'" + (f"; did you mean '{near[0]}'?" if near else ""))

@@ -1,0 +1,110 @@
+"""Goals (objective terms or endpoint constraints) and constraints, built from the spec.
+
+A goal contributes ``weight * value`` to the objective, where the value is an integral over
+the phase of a per-grid-point ``integrand(x, z, u, p)`` and/or an ``endpoint`` term of the
+initial/final point and the final time. With ``mode: constraint`` an endpoint goal's value is
+bounded instead (``bounds: [lo, hi]``). The objective breakdown per named goal is kept.
+
+Goal types (``type:``): ``effort`` (∫ Σ|u|^exponent dt over controls matching ``controls``),
+``final_time`` (t_f, s), ``endpoint`` (an output at ``at: initial|final``; ``sense:
+minimize|maximize``), ``integral`` (∫ output^exponent dt).
+Constraint types: ``path`` (an output within ``bounds`` at every grid point), ``endpoint``
+(an output at ``at`` within ``bounds``).
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Callable
+
+import casadi as ca
+
+from ..errors import InputError
+from .spec import ConstraintSpec, GoalSpec
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A named objective term: ``weight * (∫ integrand dt + endpoint)``, or a constraint on it."""
+
+    name: str
+    weight: float
+    where: str
+    integrand: ca.Function | None = None  # (x, z, u, p) -> scalar
+    endpoint: Callable | None = None      # (point0, pointf, t0, tf) -> scalar; point = output evaluator
+    mode: str = "cost"
+    bounds: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class Constraint:
+    name: str
+    where: str
+    output: ca.Function  # (x, z, u, p) -> vector
+    bounds: tuple[float, float]
+    at: str  # "path" | "initial" | "final"
+
+
+def _output(model, name: str, where: str) -> ca.Function:
+    if not isinstance(name, str):
+        raise InputError(f"{where}.output", f"expected an output name, got {name!r}")
+    try:
+        return model.output(name)
+    except KeyError as exc:
+        raise InputError(f"{where}.output", str(exc).strip("'\"")) from None
+
+
+def make_goal(spec: GoalSpec, model) -> Goal:
+    p, w = spec.params, spec.where
+    mode = p.get("mode", "cost")
+    if mode not in ("cost", "constraint"):
+        raise InputError(f"{w}.mode", f"expected cost or constraint, got {mode!r}")
+    bounds = tuple(p["bounds"]) if "bounds" in p else None
+    if mode == "constraint" and bounds is None:
+        raise InputError(f"{w}.bounds", "a goal in constraint mode needs bounds: [lower, upper]")
+    if spec.type == "effort":
+        exponent = p.get("exponent", 2)
+        if not isinstance(exponent, (int, float)) or isinstance(exponent, bool) or exponent < 1:
+            raise InputError(f"{w}.exponent", f"expected a number >= 1, got {exponent!r}")
+        pattern = p.get("controls", ".*")
+        idx = [i for i, n in enumerate(model.control_names) if re.fullmatch(pattern, n)
+               or re.fullmatch(pattern, n.split("/")[-1])]
+        if not idx:
+            raise InputError(f"{w}.controls", f"pattern {pattern!r} matches no control; controls: "
+                                              f"{', '.join(model.control_names) or 'none'}")
+        u = ca.SX.sym("u", len(model.control_names))
+        sel = ca.vertcat(*[u[i] for i in idx])
+        val = ca.sumsqr(sel) if exponent == 2 else ca.sum1((sel ** 2 + 1e-12) ** (exponent / 2))
+        x, z, pp = (ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
+                                                  ("p", len(model.parameter_names))))
+        f = ca.Function(f"effort_{spec.name}", [x, z, u, pp], [val])
+        return Goal(spec.name, spec.weight, w, integrand=f)
+    if spec.type == "final_time":
+        return Goal(spec.name, spec.weight, w, endpoint=lambda p0, pf, t0, tf: tf - t0, mode=mode, bounds=bounds)
+    if spec.type == "endpoint":
+        out = _output(model, p["output"], w)
+        if out.size1_out(0) != 1:
+            raise InputError(f"{w}.output", f"'{p['output']}' has {out.size1_out(0)} components; pick one with [i]")
+        at = p.get("at", "final")
+        if at not in ("initial", "final"):
+            raise InputError(f"{w}.at", f"expected initial or final, got {at!r}")
+        sense = p.get("sense", "minimize")
+        if sense not in ("minimize", "maximize"):
+            raise InputError(f"{w}.sense", f"expected minimize or maximize, got {sense!r}")
+        sign = -1.0 if sense == "maximize" and mode == "cost" else 1.0
+        return Goal(spec.name, spec.weight, w, mode=mode, bounds=bounds,
+                    endpoint=lambda p0, pf, t0, tf: sign * (p0 if at == "initial" else pf)(out))
+    if spec.type == "integral":
+        out = _output(model, p["output"], w)
+        exponent = p.get("exponent", 1)
+        x, z, u, pp = (ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
+                                                     ("u", len(model.control_names)), ("p", len(model.parameter_names))))
+        val = ca.sum1(out(x, z, u, pp) ** exponent)
+        return Goal(spec.name, spec.weight, w, integrand=ca.Function(f"integral_{spec.name}", [x, z, u, pp], [val]))
+    raise InputError(f"{w}.type", f"goal type {spec.type!r} is not implemented yet")
+
+
+def make_constraint(spec: ConstraintSpec, model) -> Constraint:
+    out = _output(model, spec.params["output"], spec.where)
+    at = "path" if spec.type == "path" else spec.params["at"]
+    return Constraint(spec.name, spec.where, out, tuple(spec.params["bounds"]), at)

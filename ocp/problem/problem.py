@@ -1,0 +1,97 @@
+"""Problem: a dynamics model, time bounds, variable infos, goals and constraints.
+
+:func:`build_problem` turns a validated :class:`~ocp.problem.spec.ProblemSpec` into a
+:class:`Problem`; :meth:`Problem.transcribe` makes the NLP.
+"""
+from __future__ import annotations
+
+import difflib
+import re
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from .goals import Constraint, Goal, make_constraint, make_goal
+from .spec import ProblemSpec
+
+
+@dataclass(frozen=True)
+class VariableInfo:
+    """Bounds (lo, hi), optional initial/final bounds, and the scale of one variable (SI units)."""
+
+    name: str
+    bounds: tuple[float, float]
+    initial: tuple[float, float] | None = None
+    final: tuple[float, float] | None = None
+    scale: float = 1.0
+
+
+@dataclass(frozen=True)
+class Problem:
+    spec: ProblemSpec
+    model: object  # a DynamicsModel (ocp.problem.dynamics.TorqueDriven, ...)
+    infos: dict[str, VariableInfo]
+    goals: tuple[Goal, ...]
+    constraints: tuple[Constraint, ...]
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    def transcribe(self):
+        from ..transcription import Transcription, make_scheme
+
+        scheme = make_scheme(self.spec.mesh.scheme, self.spec.mesh.degree)
+        return Transcription(self, scheme, self.spec.mesh.intervals).build()
+
+
+def build_problem(spec: ProblemSpec) -> Problem:
+    """Model, variable infos, goals and constraints from a problem spec."""
+    from ..model import load_model
+    from ..model.skeleton import Skeleton
+    from .dynamics import TorqueDriven
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # .osim parts not used by torque-driven problems
+        model_spec = load_model(spec.model)
+    model = TorqueDriven(Skeleton(model_spec), spec.actuators, spec.mode, spec.contact, where=f"{spec.file}: ")
+    infos = variable_infos(spec, model)
+    goals = tuple(make_goal(g, model) for g in spec.goals)
+    constraints = tuple(make_constraint(c, model) for c in spec.constraints)
+    return Problem(spec, model, infos, goals, constraints)
+
+
+def _default_scale(lo: float, hi: float) -> float:
+    m = max(abs(lo), abs(hi))
+    return float(m) if np.isfinite(m) and m > 0 else 1.0
+
+
+def variable_infos(spec: ProblemSpec, model) -> dict[str, VariableInfo]:
+    names = [*model.state_names, *model.control_names, *model.algebraic_names]
+    settings = {n: {"bounds": model.default_bounds(n), "initial": None, "final": None, "scale": None} for n in names}
+    for v in spec.variables:
+        matched = [n for n in names if re.fullmatch(v.pattern, n)]
+        if not matched:
+            near = difflib.get_close_matches(v.pattern, names, n=1)
+            raise InputError(v.where, "matches no variable" + (f"; did you mean '{near[0]}'?" if near else
+                                                               f"; variables: {', '.join(names)}"))
+        for n in matched:
+            s = settings[n]
+            if v.bounds == "from_model":
+                s["bounds"] = model.default_bounds(n)
+            elif v.bounds == "unconstrained":
+                s["bounds"] = (-np.inf, np.inf)
+            elif v.bounds is not None:
+                s["bounds"] = v.bounds
+            for k in ("initial", "final", "scale"):
+                if getattr(v, k) is not None:
+                    s[k] = getattr(v, k)
+            for k in ("initial", "final"):
+                if s[k] is not None and (s[k][0] < s["bounds"][0] - 1e-12 or s[k][1] > s["bounds"][1] + 1e-12):
+                    raise InputError(v.where, f"{k} value {list(s[k])} of '{n}' lies outside its bounds "
+                                              f"{list(s['bounds'])}")
+    return {n: VariableInfo(n, tuple(map(float, s["bounds"])), s["initial"], s["final"],
+                            s["scale"] if s["scale"] is not None else _default_scale(*s["bounds"]))
+            for n, s in settings.items()}

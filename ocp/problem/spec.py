@@ -1,0 +1,313 @@
+"""Problem files (YAML) → :class:`ProblemSpec`, validated, without CasADi.
+
+Schema (docs/problem_yaml.md). SI units: s, m, rad, N, N m. Variable names are sinew path
+names: states ``/q/<coordinate>`` (rad or m) and ``/qdot/<coordinate>`` (rad/s or m/s),
+controls ``/control/<actuator>`` (-), algebraic accelerations ``/qddot/<coordinate>``
+(implicit mode). Keys of ``variables`` may be regular expressions matched against the full
+name (``/qdot/.*``); later entries override earlier ones key by key.
+"""
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from ..yamlio import Reader, describe, read_yaml
+
+SCHEMES = ("trapezoidal", "hermite_simpson", "radau")
+MODES = ("implicit", "explicit")
+
+#: goal type → (allowed keys besides type/weight, required keys)
+GOAL_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "effort": (("exponent", "controls"), ()),
+    "final_time": ((), ()),
+    "endpoint": (("output", "at", "sense"), ("output",)),
+    "integral": (("output", "exponent"), ("output",)),
+}
+#: constraint type → (allowed keys, required keys)
+CONSTRAINT_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "path": (("output", "bounds"), ("output", "bounds")),
+    "endpoint": (("output", "at", "bounds"), ("output", "at", "bounds")),
+}
+TOP_KEYS = ("name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
+            "solver", "guess")
+
+
+@dataclass(frozen=True)
+class ActuatorSpec:
+    """Ideal coordinate actuator: generalized force = optimal_force × control (N m or N)."""
+
+    coordinate: str
+    optimal_force: float
+    bounds: tuple[float, float] = (-1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class VariableSpec:
+    """Bounds/initial/final/scale for names matching `pattern` (None = not given here)."""
+
+    pattern: str
+    bounds: tuple[float, float] | str | None = None  # (lo, hi), "from_model" or "unconstrained"
+    initial: tuple[float, float] | None = None
+    final: tuple[float, float] | None = None
+    scale: float | None = None
+    where: str = ""
+
+
+@dataclass(frozen=True)
+class GoalSpec:
+    name: str
+    type: str
+    weight: float
+    params: dict[str, Any]
+    where: str
+
+
+@dataclass(frozen=True)
+class ConstraintSpec:
+    name: str
+    type: str
+    params: dict[str, Any]
+    where: str
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    """Mesh: number of intervals (uniform) and scheme; `degree` is the Radau degree (1–9)."""
+
+    intervals: int = 50
+    scheme: str = "hermite_simpson"
+    degree: int = 3
+
+
+@dataclass(frozen=True)
+class SolverSpec:
+    """Ipopt settings (see :class:`ocp.solver.IpoptSettings`)."""
+
+    tolerance: float = 1e-6
+    constraint_tolerance: float = 1e-6
+    max_iterations: int = 3000
+    max_wall_time: float = 1e20
+    linear_solver: str = "mumps"
+    hessian: str = "exact"  # exact | limited_memory
+    print_level: int = 5
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    name: str
+    file: str
+    model: str
+    mode: str
+    actuators: tuple[ActuatorSpec, ...]
+    initial_time: float
+    final_time: tuple[float, float]
+    mesh: MeshSpec
+    variables: tuple[VariableSpec, ...]
+    goals: tuple[GoalSpec, ...]
+    constraints: tuple[ConstraintSpec, ...]
+    solver: SolverSpec
+    guess: dict[str, Any] = field(default_factory=dict)
+    contact: bool = True
+    resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
+
+    @property
+    def free_final_time(self) -> bool:
+        return self.final_time[0] != self.final_time[1]
+
+
+def deep_merge(base: Mapping, over: Mapping) -> dict:
+    """`over` merged into `base`: mappings merge key by key, everything else is replaced."""
+    out = copy.deepcopy(dict(base))
+    for k, v in over.items():
+        out[k] = deep_merge(out[k], v) if isinstance(v, Mapping) and isinstance(out.get(k), Mapping) else copy.deepcopy(v)
+    return out
+
+
+def _with_extends(path: Path, seen: tuple[Path, ...] = ()) -> dict:
+    data = read_yaml(path)
+    if not isinstance(data, Mapping):
+        raise InputError(str(path), f"expected a mapping of problem keys, got {describe(data)}")
+    if "extends" not in data:
+        return dict(data)
+    parent = data["extends"]
+    if not isinstance(parent, str):
+        raise InputError(f"{path}: extends", "expected a path (relative to this file) of a YAML file")
+    parent_path = (path.parent / parent).resolve()
+    if parent_path in seen:
+        raise InputError(f"{path}: extends", f"circular extends through {parent_path}")
+    base = _with_extends(parent_path, (*seen, path.resolve()))
+    merged = deep_merge(base, {k: v for k, v in data.items() if k != "extends"})
+    return merged
+
+
+def load_problem_spec(path: str | Path, overrides: Mapping[str, Any] | None = None) -> ProblemSpec:
+    """Read a problem YAML file (with ``extends:``) and optional ``key.path`` overrides."""
+    path = Path(path)
+    data = _with_extends(path)
+    for key, value in (overrides or {}).items():
+        _set_path(data, key, value, str(path))
+    return parse_problem(data, str(path))
+
+
+def _set_path(data: dict, key: str, value: Any, file: str) -> None:
+    parts = key.split(".")
+    node = data
+    for p in parts[:-1]:
+        if not isinstance(node.get(p, {}), dict):
+            raise InputError(f"{file}: {key}", f"cannot set: '{p}' is not a mapping")
+        node = node.setdefault(p, {})
+    node[parts[-1]] = value
+
+
+def parse_problem(data: Mapping, file: str) -> ProblemSpec:
+    r = Reader(file)
+    data = r.mapping(data, "", TOP_KEYS, required=("model", "time"))
+    name = r.name(data.get("name", Path(file).stem), "name")
+    model = r.name(data["model"], "model")
+    if not Path(model).is_absolute() and (Path(file).parent / model).exists():
+        model = str(Path(file).parent / model)
+    dyn = r.mapping(data.get("dynamics", {}) or {}, "dynamics", ("mode", "actuators", "contact"))
+    mode = dyn.get("mode", "implicit")
+    if mode not in MODES:
+        r.fail("dynamics.mode", f"expected one of {', '.join(MODES)}, got {describe(mode)}")
+    actuators = []
+    acts = dyn.get("actuators", {}) or {}
+    if not isinstance(acts, Mapping):
+        r.fail("dynamics.actuators", "expected a mapping {coordinate: {optimal_force, bounds}}")
+    for coord, a in acts.items():
+        key = f"dynamics.actuators.{coord}"
+        a = r.mapping(a, key, ("optimal_force", "bounds"), required=("optimal_force",))
+        lo_hi = r.vector(a.get("bounds", [-1.0, 1.0]), f"{key}.bounds", "(-)", 2)
+        if lo_hi[0] > lo_hi[1]:
+            r.fail(f"{key}.bounds", f"lower bound {lo_hi[0]} exceeds upper bound {lo_hi[1]}")
+        actuators.append(ActuatorSpec(coord, r.number(a["optimal_force"], f"{key}.optimal_force", "N m or N",
+                                                      positive=True), lo_hi))
+    contact = r.boolean(dyn.get("contact", True), "dynamics.contact")
+    t = r.mapping(data["time"], "time", ("initial", "final"), required=("final",))
+    t0 = r.number(t.get("initial", 0.0), "time.initial", "s")
+    tf = _interval(r, t["final"], "time.final", "s")
+    if tf[0] <= t0:
+        r.fail("time.final", f"final time must exceed the initial time {t0} s, got {list(tf)}")
+    m = r.mapping(data.get("mesh", {}) or {}, "mesh", ("intervals", "scheme", "degree"))
+    intervals = m.get("intervals", 50)
+    if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 1:
+        r.fail("mesh.intervals", f"expected a positive integer number of mesh intervals, got {describe(intervals)}")
+    scheme = m.get("scheme", "hermite_simpson")
+    if scheme not in SCHEMES:
+        r.fail("mesh.scheme", f"unknown scheme {describe(scheme)}; valid schemes: {', '.join(SCHEMES)}")
+    degree = m.get("degree", 3)
+    if isinstance(degree, bool) or not isinstance(degree, int) or not 1 <= degree <= 9:
+        r.fail("mesh.degree", f"expected an integer Radau degree in 1..9, got {describe(degree)}")
+    variables = _variables(r, data.get("variables", {}) or {})
+    goals = tuple(_goal(r, n, g) for n, g in _named(r, data.get("goals", {}) or {}, "goals").items())
+    constraints = tuple(_constraint(r, n, c) for n, c in _named(r, data.get("constraints", {}) or {},
+                                                                   "constraints").items())
+    solver = _solver(r, data.get("solver", {}) or {})
+    guess = r.mapping(data.get("guess", {}) or {}, "guess", ("type", "from"))
+    if guess.get("type", "linear") not in ("bounds", "linear", "run"):
+        r.fail("guess.type", f"expected bounds, linear or run, got {describe(guess.get('type'))}")
+    return ProblemSpec(name=name, file=file, model=model, mode=mode, actuators=tuple(actuators), initial_time=t0,
+                       final_time=tf, mesh=MeshSpec(intervals, scheme, degree), variables=variables, goals=goals,
+                       constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
+                       resolved=copy.deepcopy(dict(data)))
+
+
+def _interval(r: Reader, value: Any, key: str, unit: str) -> tuple[float, float]:
+    if isinstance(value, (list, tuple)):
+        lo, hi = r.vector(value, key, unit, 2)
+        if lo > hi:
+            r.fail(key, f"lower bound {lo} exceeds upper bound {hi} {unit}")
+        return lo, hi
+    x = r.number(value, key, unit)
+    return x, x
+
+
+def _named(r: Reader, value: Any, key: str) -> Mapping:
+    if not isinstance(value, Mapping):
+        r.fail(key, f"expected a mapping of name to settings, got {describe(value)}")
+    return value
+
+
+def _variables(r: Reader, data: Any) -> tuple[VariableSpec, ...]:
+    import re
+
+    out = []
+    for pattern, v in _named(r, data, "variables").items():
+        key = f"variables.{pattern}"
+        try:
+            re.compile(pattern)
+        except re.error as exc:
+            r.fail(key, f"not a valid regular expression: {exc}")
+        v = r.mapping(v, key, ("bounds", "initial", "final", "scale"))
+        bounds = v.get("bounds")
+        if isinstance(bounds, str):
+            if bounds not in ("from_model", "unconstrained"):
+                r.fail(f"{key}.bounds", f"expected [lower, upper], from_model or unconstrained, got {describe(bounds)}")
+        elif bounds is not None:
+            bounds = _interval(r, bounds, f"{key}.bounds", "SI units")
+        initial = None if v.get("initial") is None else _interval(r, v["initial"], f"{key}.initial", "SI units")
+        final = None if v.get("final") is None else _interval(r, v["final"], f"{key}.final", "SI units")
+        scale = None if v.get("scale") is None else r.number(v["scale"], f"{key}.scale", "SI units", positive=True)
+        out.append(VariableSpec(pattern, bounds, initial, final, scale, r.where(key)))
+    return tuple(out)
+
+
+def _typed(r: Reader, value: Any, key: str, table: Mapping, what: str) -> tuple[str, Mapping]:
+    if not isinstance(value, Mapping) or "type" not in value:
+        r.fail(key, f"expected a mapping with a 'type' ({', '.join(table)})")
+    t = value["type"]
+    if t not in table:
+        import difflib
+        near = difflib.get_close_matches(str(t), list(table), n=1)
+        hint = f"did you mean '{near[0]}'? " if near else ""
+        r.fail(f"{key}.type", f"unknown {what} type {describe(t)}; {hint}valid types: {', '.join(table)}")
+    return t, value
+
+
+def _goal(r: Reader, name: str, value: Any) -> GoalSpec:
+    key = f"goals.{name}"
+    t, value = _typed(r, value, key, GOAL_KEYS, "goal")
+    allowed, required = GOAL_KEYS[t]
+    r.mapping(value, key, ("type", "weight", "mode", "bounds", *allowed), required=required)
+    weight = r.number(value.get("weight", 1.0), f"{key}.weight", "(-)")
+    params = {k: v for k, v in value.items() if k not in ("type", "weight")}
+    return GoalSpec(name, t, weight, params, r.where(key))
+
+
+def _constraint(r: Reader, name: str, value: Any) -> ConstraintSpec:
+    key = f"constraints.{name}"
+    t, value = _typed(r, value, key, CONSTRAINT_KEYS, "constraint")
+    allowed, required = CONSTRAINT_KEYS[t]
+    r.mapping(value, key, ("type", *allowed), required=required)
+    params = {k: v for k, v in value.items() if k != "type"}
+    if "bounds" in params:
+        params["bounds"] = _interval(r, params["bounds"], f"{key}.bounds", "SI units")
+    if "at" in params and params["at"] not in ("initial", "final"):
+        r.fail(f"{key}.at", f"expected initial or final, got {describe(params['at'])}")
+    return ConstraintSpec(name, t, params, r.where(key))
+
+
+def _solver(r: Reader, data: Any) -> SolverSpec:
+    d = r.mapping(data, "solver", ("tolerance", "constraint_tolerance", "max_iterations", "max_wall_time",
+                                   "linear_solver", "hessian", "print_level"))
+    base = SolverSpec()
+    kw: dict[str, Any] = {}
+    for k in ("tolerance", "constraint_tolerance", "max_wall_time"):
+        if k in d:
+            kw[k] = r.number(d[k], f"solver.{k}", "s" if k == "max_wall_time" else "(-)", positive=True)
+    for k in ("max_iterations", "print_level"):
+        if k in d:
+            if isinstance(d[k], bool) or not isinstance(d[k], int) or d[k] < 0:
+                r.fail(f"solver.{k}", f"expected a non-negative integer, got {describe(d[k])}")
+            kw[k] = d[k]
+    if "hessian" in d:
+        if d["hessian"] not in ("exact", "limited_memory"):
+            r.fail("solver.hessian", f"expected exact or limited_memory, got {describe(d['hessian'])}")
+        kw["hessian"] = d["hessian"]
+    if "linear_solver" in d:
+        kw["linear_solver"] = r.name(d["linear_solver"], "solver.linear_solver")
+    return SolverSpec(**{**base.__dict__, **kw})

@@ -1,0 +1,71 @@
+"""Solve a problem end to end: spec → problem → NLP → Ipopt → Solution."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import guess as guesses
+from .problem.problem import Problem, build_problem
+from .problem.spec import ProblemSpec
+from .solver import IpoptSettings, Solver
+from .trajectory import Solution, Trajectory
+
+
+@dataclass
+class Run:
+    """A built problem with its NLP and solver, ready to solve (possibly many times)."""
+
+    problem: Problem
+    nlp: object
+    solver: Solver
+
+    @classmethod
+    def build(cls, spec: ProblemSpec, output_file: str | None = None, print_level: int | None = None) -> Run:
+        problem = build_problem(spec)
+        nlp = problem.transcribe()
+        s = spec.solver
+        settings = IpoptSettings(tolerance=s.tolerance, constraint_tolerance=s.constraint_tolerance,
+                                 max_iterations=s.max_iterations, max_wall_time=s.max_wall_time,
+                                 linear_solver=s.linear_solver, hessian=s.hessian,
+                                 print_level=s.print_level if print_level is None else print_level,
+                                 output_file=output_file)
+        return cls(problem, nlp, Solver(nlp, settings))
+
+    def default_guess(self) -> Trajectory:
+        kind = self.problem.spec.guess.get("type", "linear")
+        return guesses.from_bounds(self.problem, self.nlp, linear=(kind == "linear"))
+
+    def solve(self, guess: Trajectory | None = None, warm: Solution | None = None) -> Solution:
+        """Solve from a guess trajectory (default: the problem's), or warm-start from a solution
+        of the same NLP (primal and dual)."""
+        if warm is not None and warm.w is not None:
+            result = self.solver.solve(warm.w, warm.lam_w, warm.lam_g)
+        else:
+            w0 = guesses.to_w(guess if guess is not None else self.default_guess(), self.nlp)
+            result = self.solver.solve(w0)
+        return self.solution(result)
+
+    def solution(self, result) -> Solution:
+        nlp, lay = self.nlp, self.nlp.layout
+        v = lay.unpack(result.w)
+        tf = v["tf"] if v["tf"] is not None else self.problem.spec.final_time[0]
+        U, Z = v["U"], v["Z"]
+        if lay.n_u_points < lay.n_points:  # Radau: repeat the first collocation point at t0
+            U, Z = np.hstack([U[:, :1], U]), np.hstack([Z[:, :1], Z])
+        terms = np.array(nlp.objective_terms(result.w)).ravel()
+        return Solution(time=np.asarray(nlp.time(tf)).ravel(), state_names=lay.state_names, states=v["X"],
+                        control_names=lay.control_names, controls=U, algebraic_names=lay.algebraic_names,
+                        algebraics=Z, success=result.success, status=result.status, iterations=result.iterations,
+                        objective=result.objective, objective_terms=dict(zip(nlp.goal_names, terms.tolist())),
+                        solve_time_s=result.solve_time_s, lam_w=result.lam_w, lam_g=result.lam_g, w=result.w,
+                        sealed=not result.success)
+
+
+def solve_spec(spec: ProblemSpec, print_level: int = 0) -> tuple[Run, Solution]:
+    t = time.perf_counter()
+    run = Run.build(spec, print_level=print_level)
+    sol = run.solve()
+    del t
+    return run, sol

@@ -1,0 +1,175 @@
+"""Transcription: a :class:`~ocp.problem.problem.Problem` → a frozen :class:`~ocp.nlp.NLP`.
+
+Everything but the scheme's four constants lives here: variables and their scaling,
+bounds (simple bounds in lbw/ubw, never in g), defects, algebraic residuals, path and
+endpoint constraints, and goals. Per-point physics is one CasADi Function evaluated over
+the whole grid with ``Function.map`` (no per-node inlining).
+"""
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from ..nlp import NLP, VarLayout
+from .schemes import Scheme
+
+
+class Transcription:
+    """Direct collocation of a single-phase problem on a uniform mesh."""
+
+    def __init__(self, problem, scheme: Scheme, n_intervals: int, n_threads: int = 1):
+        self.problem = problem
+        self.scheme = scheme
+        self.n_intervals = n_intervals
+        self.n_threads = n_threads
+
+    # ------------------------------------------------------------------ grid
+    @property
+    def n_points(self) -> int:
+        return 1 + self.n_intervals * self.scheme.points_per_interval
+
+    def grid_fractions(self) -> np.ndarray:
+        """Normalized grid point times in [0, 1]."""
+        m, N = self.scheme.points_per_interval, self.n_intervals
+        frac = np.zeros(self.n_points)
+        for k in range(N):
+            frac[1 + k * m: 1 + (k + 1) * m] = (k + self.scheme.tau[1:]) / N
+        return frac
+
+    def quadrature_weights(self) -> np.ndarray:
+        """w_i with ∫_t0^tf g dt ≈ (tf − t0) Σ_i w_i g_i over the grid points."""
+        m, N, w = self.scheme.points_per_interval, self.n_intervals, self.scheme.w
+        q = np.zeros(self.n_points)
+        for k in range(N):
+            q[k * m: k * m + m + 1] += w / N
+        return q
+
+    # ------------------------------------------------------------------ build
+    def build(self) -> NLP:
+        t_start = time.perf_counter()
+        pb, model, sch = self.problem, self.problem.model, self.scheme
+        spec = pb.spec
+        nx, nu, nz = len(model.state_names), len(model.control_names), len(model.algebraic_names)
+        npts = self.n_points
+        nup = npts if sch.initial_point_controls else npts - 1
+        free_tf = spec.free_final_time
+        n_w = nx * npts + (nu + nz) * nup + (1 if free_tf else 0)
+        infos = pb.infos
+
+        def column(names, attr):
+            return np.array([getattr(infos[n], attr) for n in names], dtype=float)
+
+        sx, su, sz = column(model.state_names, "scale"), column(model.control_names, "scale"), \
+            column(model.algebraic_names, "scale")
+        tf_scale = max(abs(spec.final_time[1]), 1e-3) if free_tf else 1.0
+        scale = np.concatenate([np.tile(sx, npts), np.tile(su, nup), np.tile(sz, nup), [tf_scale] * free_tf])
+        layout = VarLayout(tuple(model.state_names), tuple(model.control_names), tuple(model.algebraic_names),
+                           npts, nup, n_w - 1 if free_tf else None, n_w, scale)
+
+        w = ca.MX.sym("w", n_w)
+        ws = w * ca.DM(scale)  # physical values
+        X = ca.reshape(ws[layout.x_slice], nx, npts)
+        U = ca.reshape(ws[layout.u_slice], nu, nup) if nu else ca.MX(0, nup)
+        Z = ca.reshape(ws[layout.z_slice], nz, nup) if nz else ca.MX(0, nup)
+        if not sch.initial_point_controls:  # Radau: point 0 uses the first collocation point's u, z
+            U = ca.horzcat(U[:, 0], U)
+            Z = ca.horzcat(Z[:, 0], Z)
+        t0 = spec.initial_time
+        tf = ws[layout.tf_index] if free_tf else spec.final_time[0]
+        duration = tf - t0
+        P = ca.MX(0, 1)
+
+        # bounds on w (physical, then scaled)
+        lb, ub = np.zeros(n_w), np.zeros(n_w)
+        for names, sl, n_cols in ((model.state_names, layout.x_slice, npts),
+                                  (model.control_names, layout.u_slice, nup),
+                                  (model.algebraic_names, layout.z_slice, nup)):
+            if not names:
+                continue
+            lo = np.tile([infos[n].bounds[0] for n in names], (n_cols, 1)).T
+            hi = np.tile([infos[n].bounds[1] for n in names], (n_cols, 1)).T
+            for i, n in enumerate(names):  # initial/final bounds on the first/last column
+                for attr, col in (("initial", 0), ("final", -1)):
+                    b = getattr(infos[n], attr)
+                    if b is not None:
+                        lo[i, col], hi[i, col] = b
+            lb[sl], ub[sl] = lo.T.ravel(), hi.T.ravel()
+        if free_tf:
+            lb[-1], ub[-1] = spec.final_time
+        lb, ub = lb / scale, ub / scale
+
+        g, lbg, ubg, labels = [], [], [], []
+
+        def add(expr, lo, hi, label):
+            expr = ca.vec(expr)
+            n = expr.numel()
+            if n == 0:
+                return
+            g.append(expr)
+            lbg.append(np.broadcast_to(lo, (n,)).astype(float))
+            ubg.append(np.broadcast_to(hi, (n,)).astype(float))
+            labels.extend(label(i) for i in range(n))
+
+        # dynamics over the grid
+        Pm = ca.repmat(P, 1, npts)
+        F = model.dynamics.map(npts, "thread", self.n_threads)(X, Z, U, Pm)
+        m, N = sch.points_per_interval, self.n_intervals
+        h = duration / N
+        D = []
+        for i in range(m):
+            acc = 0
+            for j in range(m + 1):
+                cols = slice(j, j + (N - 1) * m + 1, m)
+                if sch.A[j, i]:
+                    acc = acc + sch.A[j, i] * X[:, cols]
+                if sch.B[j, i]:
+                    acc = acc - h * sch.B[j, i] * F[:, cols]
+            D.append(acc / ca.repmat(ca.DM(sx), 1, N))
+        defects = ca.vertcat(*D)  # rows: (defect i, state) ; columns: intervals
+        file = spec.file
+        add(defects, 0.0, 0.0, lambda r, nx=nx, m=m: f"{file}: dynamics defect {r % (nx * m) // nx} of "
+                                                      f"'{model.state_names[r % nx]}' @ interval {r // (nx * m)}")
+        first = 0 if sch.initial_point_controls else 1
+        if model.residual.numel_out(0):
+            R = model.residual.map(npts, "thread", self.n_threads)(X, Z, U, Pm)[:, first:]
+            nr = R.shape[0]
+            add(R, 0.0, 0.0, lambda r, nr=nr: f"{file}: dynamics residual {r % nr} @ point {r // nr + first}")
+        for c in pb.constraints:
+            if c.at == "path":
+                V = c.output.map(npts, "thread", self.n_threads)(X, Z, U, Pm)[:, first:]
+                nv = V.shape[0]
+                add(V, c.bounds[0], c.bounds[1], lambda r, c=c, nv=nv: f"{c.where} @ point {r // nv + first}")
+            else:
+                k = 0 if c.at == "initial" else npts - 1
+                add(c.output(X[:, k], Z[:, k], U[:, k], P), c.bounds[0], c.bounds[1], lambda r, c=c: f"{c.where}")
+
+        # goals
+        quad = ca.DM(self.quadrature_weights())
+
+        def at_point(k):
+            return lambda fn: fn(X[:, k], Z[:, k], U[:, k], P)
+
+        terms = []
+        for goal in pb.goals:
+            value = 0
+            if goal.integrand is not None:
+                G = goal.integrand.map(npts, "thread", self.n_threads)(X, Z, U, Pm)
+                value = value + duration * ca.mtimes(G, quad)
+            if goal.endpoint is not None:
+                value = value + goal.endpoint(at_point(0), at_point(npts - 1), t0, tf)
+            if goal.mode == "constraint":
+                add(value, goal.bounds[0], goal.bounds[1], lambda r, goal=goal: goal.where)
+            else:
+                terms.append((goal.name, goal.weight * value))
+        f = ca.sum1(ca.vertcat(*[t for _, t in terms])) if terms else ca.MX(0)
+        tf_sym = ca.MX.sym("tf")
+        times = ca.Function("grid_times", [tf_sym], [t0 + (tf_sym - t0) * ca.DM(self.grid_fractions())])
+        obj_terms = ca.Function("objective_terms", [w], [ca.vertcat(*[t for _, t in terms]) if terms else ca.MX(0, 1)])
+        return NLP(w=w, f=f, g=ca.vertcat(*g) if g else ca.MX(0, 1), lbw=lb, ubw=ub,
+                   lbg=np.concatenate(lbg) if lbg else np.zeros(0), ubg=np.concatenate(ubg) if ubg else np.zeros(0),
+                   layout=layout, g_labels=tuple(labels), time=times, objective_terms=obj_terms,
+                   goal_names=tuple(n for n, _ in terms), build_time_s=time.perf_counter() - t_start,
+                   extras={"scheme": sch.name, "n_intervals": N, "quadrature": self.quadrature_weights(),
+                           "fractions": self.grid_fractions()})
