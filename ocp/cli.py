@@ -1,6 +1,12 @@
-"""Command-line interface: ``sinew model MODEL [--state FILE] [--json]``, ``sinew --version``.
+"""Command-line interface (``sinew --help``).
 
-Bad input exits with code 2 and one message naming the file and key; no traceback.
+- ``sinew model MODEL [--state FILE] [--json]``: model summary / dynamics at states.
+- ``sinew solve PROBLEM.yaml [--out DIR] [--set key.path=value ...] [--guess RUN_DIR|FILE.sto]``
+- ``sinew check PROBLEM.yaml``: validate and build the NLP, print its size; no solve.
+- ``sinew show RUN_DIR``: print a run's summary and regenerate its figures.
+
+Exit codes: 0 success, 1 solver failure (results still written, marked failed), 2 bad input
+(one message naming the file and key; no traceback; earlier results untouched).
 """
 from __future__ import annotations
 
@@ -21,7 +27,165 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--state", metavar="STATE.json",
                    help='{"coordinates": {...}, "speeds": {...}, "accelerations": {...}} or a list of them')
     m.add_argument("--json", action="store_true", help="print JSON instead of text")
+    so = sub.add_parser("solve", help="solve an optimal-control problem and write a run directory")
+    so.add_argument("problem", help="problem YAML file")
+    so.add_argument("--out", default="results", help="results root folder (default: results)")
+    so.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                    help="override a problem key, e.g. mesh.intervals=20 (value parsed as YAML)")
+    so.add_argument("--guess", help="a previous run directory (primal+dual warm start when the NLP matches) "
+                                    "or a .sto/.mot table")
+    so.add_argument("--quiet", action="store_true", help="no per-iteration progress lines")
+    ch = sub.add_parser("check", help="validate a problem and build its NLP without solving")
+    ch.add_argument("problem")
+    ch.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    sh = sub.add_parser("show", help="print a run's summary and regenerate its figures")
+    sh.add_argument("run_dir")
     return p
+
+
+def _overrides(items: list[str]) -> dict:
+    import yaml
+
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise InputError(f"--set {item}", "expected KEY.PATH=VALUE, e.g. mesh.intervals=20")
+        try:
+            out[key] = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            raise InputError(f"--set {item}", f"value is not valid YAML: {exc}") from None
+    return out
+
+
+def _cmd_check(args) -> int:
+    from .problem.problem import build_problem
+    from .problem.spec import load_problem_spec
+
+    spec = load_problem_spec(args.problem, _overrides(args.set))
+    nlp = build_problem(spec).transcribe()
+    print(f"problem {spec.name} ({spec.file}): {spec.mesh.scheme}, {spec.mesh.intervals} mesh intervals, "
+          f"{spec.mode} dynamics; NLP built in {nlp.build_time_s:.3f} s")
+    print(nlp.summary())
+    print("goals: " + ", ".join(f"{g.name} (weight {g.weight:g})" for g in build_problem(spec).goals))
+    return 0
+
+
+def _guess(run, path: str):
+    """(guess trajectory, warm-start solution or None) from a run directory or a table."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from .trajectory import Solution, Trajectory
+
+    p = Path(path)
+    if p.is_dir():
+        npz = p / "solution.npz"
+        if not npz.is_file():
+            raise InputError(str(p), "not a run directory: no solution.npz")
+        traj = Trajectory.from_npz(npz)
+        with np.load(npz, allow_pickle=False) as d:
+            w, lam_w, lam_g = d["w"], d["lam_w"], d["lam_g"]
+        nlp = run.nlp
+        if w.shape == (nlp.n_variables,) and lam_g.shape == (nlp.n_constraints,):
+            warm = Solution(traj.time, traj.state_names, traj.states, traj.control_names, traj.controls,
+                            traj.algebraic_names, traj.algebraics, w=w, lam_w=lam_w, lam_g=lam_g)
+            return traj, warm
+        return traj, None
+    if p.suffix.lower() in (".sto", ".mot"):
+        return _table_guess(run, p), None
+    raise InputError(str(p), "expected a run directory or a .sto/.mot file")
+
+
+def _table_guess(run, path):
+    import numpy as np
+
+    from .io.sto import read_sto
+    from .trajectory import Trajectory
+
+    time, cols, header = read_sto(path)
+    lay = run.nlp.layout
+    model = run.problem.model
+    degrees = header.get("inDegrees", "no").lower() == "yes"
+    coords = {c.name: c for c in model.skeleton.spec.coordinates}
+    joint_of = {c.name: j.name for j in model.skeleton.spec.joints for c in j.coordinates}
+
+    def column(name):
+        kind, _, rest = name[1:].partition("/")
+        candidates = [name]
+        if kind in ("q", "qdot") and rest in coords:
+            candidates += [f"/jointset/{joint_of[rest]}/{rest}/{'value' if kind == 'q' else 'speed'}"]
+            if kind == "q":
+                candidates.append(rest)
+        for c in candidates:
+            if c in cols:
+                v = cols[c]
+                if degrees and kind in ("q", "qdot") and coords[rest].motion == "rotational" and c == rest:
+                    v = np.deg2rad(v)
+                return v
+        return None
+
+    matched = 0
+    rows = {}
+    for names in (lay.state_names, lay.control_names, lay.algebraic_names):
+        for n in names:
+            v = column(n)
+            if v is not None:
+                matched += 1
+            rows[n] = v if v is not None else np.zeros_like(time)
+    if not matched:
+        raise InputError(str(path), "no table column matches a variable of the problem (expected sinew names, "
+                                    "OpenSim state paths or coordinate names)")
+    stack = lambda names: np.array([rows[n] for n in names]).reshape(len(names), len(time))  # noqa: E731
+    return Trajectory(time, lay.state_names, stack(lay.state_names), lay.control_names, stack(lay.control_names),
+                      lay.algebraic_names, stack(lay.algebraic_names))
+
+
+def _cmd_solve(args) -> int:
+    import time
+
+    from .io.results import discard, new_run_dir, write_run
+    from .problem.spec import load_problem_spec
+    from .run import Run, summary
+
+    t0 = time.perf_counter()
+    spec = load_problem_spec(args.problem, _overrides(args.set))
+    tmp, final = new_run_dir(args.out, spec.name)
+    try:
+        run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
+        guess, warm = _guess(run, args.guess) if args.guess else (None, None)
+        print(f"solving {spec.name}: {run.nlp.summary()}", flush=True)
+        sol = run.solve(guess=guess, warm=warm)
+        info = summary(run, sol, time.perf_counter() - t0)
+        out = write_run(tmp, final, run, sol, info)
+    except BaseException:
+        discard(tmp)
+        raise
+    word = "solved" if sol.success else "FAILED"
+    print(f"{word}: {sol.status} after {sol.iterations} iterations, objective {sol.objective:.6g} "
+          f"({', '.join(f'{k} {v:.4g}' for k, v in sol.objective_terms.items())}); final time {sol.time[-1]:.4g} s; "
+          f"solve {sol.solve_time_s:.2f} s, total {info['wall_time_s']:.2f} s")
+    print(f"results: {out}")
+    return 0 if sol.success else 1
+
+
+def _cmd_show(args) -> int:
+    import json
+    from pathlib import Path
+
+    from .analysis.plots import write_figures
+    from .trajectory import Trajectory
+
+    folder = Path(args.run_dir)
+    if not (folder / "summary.json").is_file():
+        raise InputError(str(folder), "not a run directory: no summary.json")
+    info = json.loads((folder / "summary.json").read_text())
+    for k, v in info.items():
+        print(f"{k}: {v}")
+    paths = write_figures(Trajectory.from_npz(folder / "solution.npz"), folder / "figures")
+    print(f"figures: {', '.join(str(p) for p in paths)}")
+    return 0
 
 
 def _cmd_model(args) -> int:
@@ -54,7 +218,7 @@ def _cmd_model(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        return {"model": _cmd_model}[args.command](args)
+        return {"model": _cmd_model, "solve": _cmd_solve, "check": _cmd_check, "show": _cmd_show}[args.command](args)
     except InputError as exc:
         print(f"sinew: error: {exc}", file=sys.stderr)
         return 2

@@ -22,7 +22,8 @@ class Run:
     solver: Solver
 
     @classmethod
-    def build(cls, spec: ProblemSpec, output_file: str | None = None, print_level: int | None = None) -> Run:
+    def build(cls, spec: ProblemSpec, output_file: str | None = None, print_level: int | None = None,
+              progress: bool = False) -> Run:
         problem = build_problem(spec)
         nlp = problem.transcribe()
         s = spec.solver
@@ -31,7 +32,7 @@ class Run:
                                  linear_solver=s.linear_solver, hessian=s.hessian,
                                  print_level=s.print_level if print_level is None else print_level,
                                  output_file=output_file)
-        return cls(problem, nlp, Solver(nlp, settings))
+        return cls(problem, nlp, Solver(nlp, settings, progress=progress))
 
     def default_guess(self) -> Trajectory:
         kind = self.problem.spec.guess.get("type", "linear")
@@ -63,9 +64,12 @@ class Run:
                         sealed=not result.success)
 
 
-def solve_spec(spec: ProblemSpec, print_level: int = 0) -> tuple[Run, Solution]:
-    t = time.perf_counter()
-    run = Run.build(spec, print_level=print_level)
-    sol = run.solve()
-    del t
-    return run, sol
+def summary(run: Run, sol: Solution, wall_time_s: float) -> dict:
+    """summary.json content (SI units)."""
+    nlp, spec = run.nlp, run.problem.spec
+    return {"problem": spec.name, "status": "success" if sol.success else "failed", "ipopt_status": sol.status,
+            "iterations": sol.iterations, "objective": sol.objective, "objective_terms": sol.objective_terms,
+            "wall_time_s": wall_time_s, "nlp_build_time_s": nlp.build_time_s, "solve_time_s": sol.solve_time_s,
+            "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints,
+            "n_intervals": nlp.extras["n_intervals"], "scheme": nlp.extras["scheme"],
+            "final_time": float(sol.time[-1]), "metrics": {}}

@@ -84,9 +84,10 @@ class SolverResult:
 class Solver:
     """Builds the Ipopt solver for an NLP once; :meth:`solve` may be called many times."""
 
-    def __init__(self, nlp: NLP, settings: IpoptSettings | None = None):
+    def __init__(self, nlp: NLP, settings: IpoptSettings | None = None, progress: bool = False):
         self.nlp = nlp
         self.settings = settings or IpoptSettings()
+        self.progress = ProgressPrinter(nlp) if progress else None
         self._solvers: dict[bool, ca.Function] = {}
 
     def _solver(self, warm: bool) -> ca.Function:
@@ -94,6 +95,8 @@ class Solver:
             prob = {"x": self.nlp.w, "f": self.nlp.f, "g": self.nlp.g}
             opts = {"ipopt": self.settings.ipopt_options(warm), "expand": self.settings.expand,
                     "print_time": False, "error_on_fail": False}
+            if self.progress is not None:
+                opts["iteration_callback"] = self.progress
             self._solvers[warm] = ca.nlpsol("solver", "ipopt", prob, opts)
         return self._solvers[warm]
 
@@ -106,6 +109,8 @@ class Solver:
         if warm:
             args.update(lam_x0=lam_w0, lam_g0=lam_g0)
         solver = self._solver(warm)
+        if self.progress is not None:
+            self.progress.reset()
         t = time.perf_counter()
         sol = solver(**args)
         elapsed = time.perf_counter() - t
@@ -115,3 +120,60 @@ class Solver:
             objective=float(sol["f"]), success=bool(stats.get("success", False)),
             status=str(stats.get("return_status", "unknown")), iterations=int(stats.get("iter_count", -1)),
             solve_time_s=elapsed, stats={k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))})
+
+
+class ProgressPrinter(ca.Callback):
+    """Ipopt iteration callback printing one line per iteration: iteration, objective, primal
+    infeasibility (max bound/constraint violation of the scaled NLP), dual infeasibility
+    (max |∇_w L|, the Lagrangian gradient with Ipopt's current multipliers), elapsed time."""
+
+    def __init__(self, nlp: NLP, stream=None):
+        ca.Callback.__init__(self)
+        import sys
+
+        self.nlp, self.stream = nlp, stream or sys.stdout
+        self.n_w, self.n_g = nlp.n_variables, nlp.n_constraints
+        lam_g = ca.MX.sym("lam_g", self.n_g)
+        lag = nlp.f + ca.dot(lam_g, nlp.g)
+        self._grad = ca.Function("grad_lagrangian", [nlp.w, lam_g], [ca.gradient(lag, nlp.w)]).expand()
+        self.iteration = 0
+        self.start = time.perf_counter()
+        self.construct("progress", {})
+
+    def reset(self) -> None:
+        self.iteration, self.start = 0, time.perf_counter()
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        name = ca.nlpsol_out(i)
+        if name == "f":
+            return ca.Sparsity.scalar()
+        if name in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.n_w)
+        if name in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.n_g)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        x, f, g, lam_x, lam_g = (np.array(arg[i]).ravel() for i in range(5))
+        nlp = self.nlp
+        inf_pr = max(np.max(np.maximum(nlp.lbg - g, g - nlp.ubg), initial=0.0),
+                     np.max(np.maximum(nlp.lbw - x, x - nlp.ubw), initial=0.0))
+        inf_du = float(np.max(np.abs(np.array(self._grad(x, lam_g)).ravel() + lam_x), initial=0.0))
+        if self.iteration % 20 == 0:
+            print(f"{'iter':>5} {'objective':>14} {'inf_pr':>9} {'inf_du':>9} {'time_s':>8}", file=self.stream)
+        print(f"{self.iteration:5d} {float(f[0]):14.7e} {inf_pr:9.2e} {inf_du:9.2e} "
+              f"{time.perf_counter() - self.start:8.2f}", file=self.stream, flush=True)
+        self.iteration += 1
+        return [0]

@@ -1,0 +1,1 @@
+"""Metrics and figures from solutions (pure numpy; matplotlib imported lazily)."""

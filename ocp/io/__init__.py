@@ -1,0 +1,1 @@
+"""Files: OpenSim .sto/.mot tables and run directories."""

@@ -1,0 +1,703 @@
+"""Read OpenSim 4.x ``.osim`` model files into :class:`~ocp.model.spec.ModelSpec`.
+
+Only the skeleton is read: ground, bodies, joints with their coordinates, gravity, markers and
+smooth sphere–half-space contacts. Everything else in the file (muscles, actuators,
+constraints, controllers, other forces, wrap objects, probes, prescribed coordinate motion) is
+ignored and listed in **one** :func:`warnings.warn` per file (category
+:class:`UnsupportedOsimWarning`). Problems that would change the kinematics or the mass
+properties (unknown joint types, unresolvable frames, bad numbers, a joint graph that is not a
+tree rooted at ground) raise :class:`ocp.errors.InputError` naming the file and the element,
+e.g. ``models/opensim/arm26.osim: /jointset/r_elbow/SpatialTransform/rotation1/axis``.
+
+Safe parsing
+------------
+``.osim`` files are XML. If the optional package ``defusedxml`` is importable it parses the
+file (with DTDs, entities and external references forbidden). Otherwise the standard library
+parser is used after a guard that rejects any file containing ``<!DOCTYPE`` or ``<!ENTITY``
+(OpenSim never writes either), which rules out entity-expansion ("billion laughs") and external
+entity attacks; the standard library parser does not fetch external resources itself.
+
+OpenSim semantics (verified numerically against opensim 4.6 in tests/unit/test_osim.py)
+------------------------------------------------------------------------------------------
+Frames
+    A joint connects its parent frame to its child frame (``socket_parent_frame`` /
+    ``socket_child_frame``), usually ``PhysicalOffsetFrame`` s in the joint's ``<frames>``:
+    a translation and a body-fixed X-Y-Z rotation (``orientation``) relative to
+    ``socket_parent`` (a body, ground or another offset frame). Socket paths are absolute
+    (``/bodyset/pelvis``) or relative to the component owning the socket (``ground_offset``
+    for a joint, ``../../../bodyset/pelvis`` for a joint's offset frame).
+PinJoint
+    One coordinate: rotation about the common z axis of the joint frames.
+SliderJoint
+    One coordinate: translation along the common x axis.
+PlanarJoint
+    Coordinates (rz, tx, ty): translation (tx, ty) along the parent joint frame's x, y axes,
+    then rotation rz about z.
+BallJoint, GimbalJoint
+    Coordinates (rx, ry, rz): body-fixed X-Y-Z Euler angles, R = Rx(rx) Ry(ry) Rz(rz).
+UniversalJoint
+    Coordinates (rx, ry): rotation about x, then about the new y.
+FreeJoint
+    Coordinates (rx, ry, rz, tx, ty, tz): translation in the parent joint frame and body-fixed
+    X-Y-Z Euler angles.
+WeldJoint
+    No coordinate.
+CustomJoint
+    ``SpatialTransform`` with ``rotation1..3`` and ``translation1..3`` (``TransformAxis``:
+    ``coordinates``, ``axis``, function of the coordinate). Simbody's ``FunctionBased``
+    mobilizer gives the child joint frame M in the parent joint frame F as::
+
+        R_FM = R(a1, f1) R(a2, f2) R(a3, f3)        (a_i = axis_i / |axis_i|)
+        p_FM = f4 a4 + f5 a5 + f6 a6                 (expressed in F)
+
+    i.e. the three rotations are *body-fixed* (each about its axis in the frame produced by
+    the previous rotations, axes taken numerically as written), applied in the order
+    rotation1, rotation2, rotation3, and the translations are along the axes as written *in
+    the parent frame F*, i.e. applied before the rotations. As a chain of elementary motions
+    (:class:`~ocp.model.spec.TransformSpec`, axes in the moving frame) this is
+    ``P(a4) P(a5) P(a6) R(a1) R(a2) R(a3)``, which is what is stored. Axes with a ``Constant``
+    function are kept as constant transforms (coordinate ``None``) unless the constant is 0, in
+    which case they are dropped. A missing function is ``LinearFunction 1 0`` for an axis with a
+    coordinate and ``Constant 0`` without (as in OpenSim).
+
+    The joint's coordinates are those of the transform axes in their order of first
+    appearance (OpenSim reorders the ``<coordinates>`` list this way), followed by any coordinate
+    listed in ``<coordinates>`` that drives no axis. A coordinate is "rotational" when it drives
+    a rotation axis with a linear function of slope ±1, "translational" when it drives a
+    translation axis so, and otherwise (OpenSim's ``Coupled``) "rotational" if it appears on any
+    rotation axis, else "translational".
+
+Coordinates keep OpenSim's defaults when a property is absent: default value 0, range
+[-10, 10], not clamped, not locked. Bodies and joints are stored in depth-first tree order from
+ground (children in file order), so ``spec.coordinates`` may be ordered differently from
+OpenSim's ``CoordinateSet`` (match them by name). Contact spheres are named after their
+``SmoothSphereHalfSpaceForce``; markers become :class:`~ocp.model.spec.PointSpec` s.
+"""
+from __future__ import annotations
+
+import math
+import re
+import warnings
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from .functions import OSIM_FUNCTION_TAGS, Constant, Linear, function_from_osim
+from .load import CONTACT_PARAMETERS, GROUND, check_unique_names, inertia_matrix
+from .spec import (BodySpec, ContactSphereSpec, CoordinateSpec, HalfSpaceSpec, JointSpec,
+                   ModelSpec, Offset, PointSpec, TransformSpec)
+
+__all__ = ["load_osim", "UnsupportedOsimWarning"]
+
+
+class UnsupportedOsimWarning(UserWarning):
+    """Parts of an ``.osim`` file that sinew does not read (muscles, actuators, constraints…)."""
+
+
+#: OpenSim joint element → (ModelSpec type, motion kinds of its coordinates, axis).
+_JOINTS: dict[str, tuple[str, tuple[str, ...], tuple[float, float, float] | None]] = {
+    "PinJoint": ("revolute", ("rotational",), (0.0, 0.0, 1.0)),
+    "SliderJoint": ("prismatic", ("translational",), (1.0, 0.0, 0.0)),
+    "PlanarJoint": ("planar", ("rotational", "translational", "translational"), None),
+    "WeldJoint": ("weld", (), None),
+    "FreeJoint": ("free", ("rotational",) * 3 + ("translational",) * 3, None),
+    "BallJoint": ("ball", ("rotational",) * 3, None),
+    "GimbalJoint": ("custom", ("rotational",) * 3, None),  # body-fixed XYZ, as a chain
+    "UniversalJoint": ("universal", ("rotational",) * 2, None),
+    "CustomJoint": ("custom", (), None),
+}
+_TRANSFORM_AXES = ("rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3")
+_DEFAULT_AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)) * 2
+_FRAME_TAGS = ("Ground", "Body", "PhysicalOffsetFrame")
+_COORDINATE_DEFAULT_RANGE = (-10.0, 10.0)  # OpenSim's Coordinate default
+_CONTACT_UNITS = {"radius": "m", "stiffness": "N/m^2", "dissipation": "s/m", "transition_velocity": "m/s",
+                  "constant_contact_force": "N"}
+#: Top-level sets whose objects are all ignored (everything in them is listed in the warning).
+_IGNORED_SETS = ("ConstraintSet", "ControllerSet", "ProbeSet")
+#: Elements inside ForceSet / components that are read (the rest is listed in the warning).
+_READ_COMPONENTS = ("SmoothSphereHalfSpaceForce", "PhysicalOffsetFrame", "Marker", "ContactSphere",
+                    "ContactHalfSpace", *_JOINTS, "Body")
+
+
+# ---------------------------------------------------------------------------------------------
+# XML parsing
+# ---------------------------------------------------------------------------------------------
+def _parse(path: Path):
+    """The root element of `path`, parsed safely (see the module docstring)."""
+    if not path.is_file():
+        raise InputError(str(path), "file not found" if not path.exists() else "not a file")
+    data = path.read_bytes()
+    try:
+        import defusedxml.ElementTree as DET  # type: ignore[import-not-found]
+        from defusedxml import DefusedXmlException  # type: ignore[import-not-found]
+    except ImportError:
+        DET = None
+    if DET is not None:
+        try:
+            return DET.fromstring(data, forbid_dtd=True, forbid_entities=True, forbid_external=True)
+        except DefusedXmlException as exc:
+            raise InputError(str(path), f"refusing to parse XML with DTD or entity declarations ({exc})") from None
+        except DET.ParseError as exc:
+            raise _syntax_error(path, exc) from None
+    import xml.etree.ElementTree as ET
+
+    if re.search(rb"<!\s*(DOCTYPE|ENTITY)", data, re.IGNORECASE):
+        raise InputError(str(path), "refusing to parse XML with a <!DOCTYPE> or <!ENTITY> declaration "
+                                    "(OpenSim never writes them; they allow entity-expansion attacks)")
+    try:
+        return ET.fromstring(data)
+    except ET.ParseError as exc:
+        raise _syntax_error(path, exc) from None
+
+
+def _syntax_error(path: Path, exc) -> InputError:
+    line, column = getattr(exc, "position", (None, None))
+    where = f"{path}:{line}:{column + 1}" if line is not None else str(path)
+    return InputError(where, f"XML syntax error: {exc}")
+
+
+def _children(element) -> list:
+    return [c for c in element if isinstance(c.tag, str)]
+
+
+# ---------------------------------------------------------------------------------------------
+# Reader
+# ---------------------------------------------------------------------------------------------
+class _Osim:
+    """One .osim file: typed access to elements with ``file: /component/path`` error messages."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        root = _parse(path)
+        if root.tag == "OpenSimDocument":
+            model = root.find("Model")
+            if model is None:
+                raise InputError(str(path), "<OpenSimDocument> holds no <Model>")
+            version = root.get("Version", "")
+            if version.isdigit() and int(version) < 30000:
+                self.old_format(version)
+        elif root.tag == "Model":
+            model = root
+        else:
+            raise InputError(str(path), f"not an OpenSim model file: root element is <{root.tag}>, "
+                                        "expected <OpenSimDocument> or <Model>")
+        self.model = model
+        self.paths: dict[int, str] = {}  # id(element) → component path (named elements)
+        self.xml_paths: dict[int, str] = {}  # id(element) → path for messages (all elements)
+        self.components: dict[str, Any] = {}  # component path → element
+        self._index(model, "", "")
+        self.ignored: Counter = Counter()
+        self.ignored_names: dict[str, list[str]] = {}
+
+    def old_format(self, version: str = ""):
+        raise InputError(str(self.path), f"OpenSim 3.x model file{f' (Version {version})' if version else ''}: "
+                                         "joints nested in bodies are not read; convert it to the 4.x format "
+                                         "with OpenSim 4 (e.g. `opensim.Model(path).printToXML(new_path)`)")
+
+    def _index(self, element, path: str, xml_path: str) -> None:
+        for child in _children(element):
+            if child.tag == "defaults":  # prototypes of default property values, not components
+                continue
+            name = child.get("name")
+            child_path = f"{path}/{name}" if name is not None else path
+            if name is not None:
+                self.paths[id(child)] = child_path
+                self.components.setdefault(child_path, child)
+            child_xml = child_path if name is not None else f"{xml_path}/{child.tag}"
+            self.xml_paths[id(child)] = child_xml
+            self._index(child, child_path, child_xml)
+
+    # -- locations and errors
+    def where(self, element=None, *tags: str) -> str:
+        base = self.xml_paths.get(id(element), f"<{element.tag}>") if element is not None else ""
+        return f"{self.path}: {'/'.join([base or '', *tags]).rstrip('/') or '/'}"
+
+    def fail(self, element, tags: tuple[str, ...] | str, message: str):
+        tags = (tags,) if isinstance(tags, str) else tags
+        raise InputError(self.where(element, *tags), message)
+
+    def ignore(self, category: str, name: str | None) -> None:
+        self.ignored[category] += 1
+        if name:
+            self.ignored_names.setdefault(category, []).append(name)
+
+    # -- typed values
+    def text(self, element, tag: str) -> str | None:
+        child = element.find(tag)
+        return None if child is None else (child.text or "").strip()
+
+    def numbers(self, element, tag: str, n: int | None, default: tuple[float, ...] | None = None,
+                unit: str = "") -> tuple[float, ...]:
+        text = self.text(element, tag)
+        if text is None:
+            if default is None:
+                self.fail(element, tag, "missing required element")
+            return default
+        try:
+            values = tuple(float(w) for w in text.split())
+        except ValueError:
+            self.fail(element, tag, f"expected {n or 'some'} number(s){f' in {unit}' if unit else ''}, got {text!r}")
+        if n is not None and len(values) != n:
+            self.fail(element, tag, f"expected {n} number(s){f' in {unit}' if unit else ''}, got {len(values)}: {text!r}")
+        if not all(math.isfinite(v) for v in values):
+            self.fail(element, tag, f"expected finite numbers, got {text!r}")
+        return values
+
+    def number(self, element, tag: str, default: float | None = None, unit: str = "") -> float:
+        return self.numbers(element, tag, 1, None if default is None else (default,), unit)[0]
+
+    def boolean(self, element, tag: str, default: bool) -> bool:
+        text = self.text(element, tag)
+        if text is None or text == "":
+            return default
+        if text.lower() in ("true", "1"):
+            return True
+        if text.lower() in ("false", "0"):
+            return False
+        self.fail(element, tag, f"expected true or false, got {text!r}")
+
+    # -- frames
+    def resolve(self, reference: str, owner, tag: str):
+        """The component element a socket path names (absolute, or relative to `owner`)."""
+        if reference is None or reference == "":
+            self.fail(owner, tag, "missing socket path")
+        if reference.startswith("/"):
+            parts: list[str] = []
+        else:
+            parts = [p for p in self.paths.get(id(owner), "").split("/") if p]
+        for piece in reference.split("/"):
+            if piece in ("", "."):
+                continue
+            if piece == "..":
+                if parts:
+                    parts.pop()
+                continue
+            parts.append(piece)
+        found = self.components.get("/" + "/".join(parts))
+        if found is None and "/" not in reference:  # legacy: a bare name
+            matches = [e for p, e in self.components.items() if p.rsplit("/", 1)[-1] == reference
+                       and e.tag in _FRAME_TAGS]
+            if len(matches) == 1:
+                found = matches[0]
+        if found is None:
+            self.fail(owner, tag, f"no component at path {reference!r}")
+        return found
+
+    def frame(self, reference: str, owner, tag: str, _seen: tuple = ()) -> tuple[str, np.ndarray, Offset]:
+        """(body name, 4x4 pose of the frame in the body frame, the same as an Offset)."""
+        element = self.resolve(reference, owner, tag)
+        if element.tag == "Ground":
+            return GROUND, np.eye(4), Offset()
+        if element.tag == "Body":
+            return element.get("name"), np.eye(4), Offset()
+        if element.tag != "PhysicalOffsetFrame":
+            self.fail(owner, tag, f"{reference!r} is a <{element.tag}>, expected a Body, Ground or "
+                                  "PhysicalOffsetFrame")
+        if id(element) in _seen:
+            self.fail(element, "socket_parent", "offset frames refer to each other in a cycle")
+        own = Offset(self.numbers(element, "translation", 3, (0.0, 0.0, 0.0), "m"),
+                     self.numbers(element, "orientation", 3, (0.0, 0.0, 0.0), "rad"))
+        body, pose, parent_offset = self.frame(self.text(element, "socket_parent"), element, "socket_parent",
+                                               _seen + (id(element),))
+        if parent_offset == Offset():
+            return body, own.matrix(), own
+        pose = pose @ own.matrix()
+        return body, pose, offset_from_matrix(pose)
+
+
+def offset_from_matrix(T: np.ndarray) -> Offset:
+    """The Offset (translation, body-fixed XYZ angles) of a 4x4 homogeneous transform."""
+    R = T[:3, :3]
+    b = math.asin(max(-1.0, min(1.0, R[0, 2])))
+    if abs(R[0, 2]) < 1.0 - 1e-12:
+        a = math.atan2(-R[1, 2], R[2, 2])
+        c = math.atan2(-R[0, 1], R[0, 0])
+    else:  # gimbal lock: only a ± c is defined; put it all in a
+        a = math.atan2(R[2, 1], R[1, 1])
+        c = 0.0
+    return Offset(tuple(float(v) for v in T[:3, 3]), (a, b, c))
+
+
+# ---------------------------------------------------------------------------------------------
+# Bodies, coordinates, joints
+# ---------------------------------------------------------------------------------------------
+def _bodies(r: _Osim) -> list[BodySpec]:
+    objects = r.model.find("BodySet/objects")
+    out = []
+    for element in _children(objects) if objects is not None else []:
+        if element.tag != "Body":
+            r.fail(element, (), f"unsupported body type <{element.tag}>")
+        name = element.get("name")
+        if not name:
+            r.fail(element, (), "body without a name")
+        if name == GROUND:
+            r.fail(element, (), "a body cannot be named 'ground' (that is the fixed world frame)")
+        if element.find("Joint") is not None:
+            r.old_format()
+        mass = r.number(element, "mass", unit="kg")
+        if mass < 0:
+            r.fail(element, "mass", f"expected a mass >= 0 kg, got {mass}")
+        com = r.numbers(element, "mass_center", 3, (0.0, 0.0, 0.0), "m")
+        I = inertia_matrix(r.numbers(element, "inertia", 6, (0.0,) * 6, "kg m^2 (Ixx Iyy Izz Ixy Ixz Iyz)"))
+        _check_inertia(r, element, I)
+        out.append(BodySpec(name, mass, com, tuple(map(tuple, I))))
+        wraps = element.find("WrapObjectSet/objects")
+        for w in _children(wraps) if wraps is not None else []:
+            r.ignore("wrap objects", w.get("name"))
+    if not out:
+        r.fail(None, "bodyset", "the model has no bodies")
+    ground_wraps = r.model.find("Ground/WrapObjectSet/objects")
+    for w in _children(ground_wraps) if ground_wraps is not None else []:
+        r.ignore("wrap objects", w.get("name"))
+    return out
+
+
+def _check_inertia(r: _Osim, element, I: np.ndarray) -> None:
+    """Positive semidefinite and the triangle inequality (Simbody's test); zero is allowed."""
+    scale = max(float(np.abs(I).max()), 1e-300)
+    e1, e2, e3 = sorted(float(e) for e in np.linalg.eigvalsh(I))
+    if e1 < -1e-12 * scale:
+        r.fail(element, "inertia", f"inertia has a negative principal moment ({[e1, e2, e3]} kg m^2)")
+    if e1 + e2 < e3 - 1e-9 * scale:
+        r.fail(element, "inertia", f"principal moments {[e1, e2, e3]} kg m^2 violate the triangle inequality "
+                                   "I1 + I2 >= I3 (no rigid body has them)")
+
+
+def _coordinate(r: _Osim, element, motion: str) -> CoordinateSpec:
+    lo, hi = r.numbers(element, "range", 2, _COORDINATE_DEFAULT_RANGE, "rad or m")
+    if lo > hi:
+        r.fail(element, "range", f"lower bound {lo} exceeds upper bound {hi}")
+    if r.boolean(element, "prescribed", False) and element.find("prescribed_function") is not None \
+            and _children(element.find("prescribed_function")):
+        r.ignore("prescribed coordinate motions", element.get("name"))
+    return CoordinateSpec(name=element.get("name"), range=(lo, hi),
+                          default=r.number(element, "default_value", 0.0),
+                          locked=r.boolean(element, "locked", False),
+                          clamped=r.boolean(element, "clamped", False), motion=motion)
+
+
+def _listed_coordinates(r: _Osim, joint) -> list:
+    listed = joint.find("coordinates")
+    out = []
+    for c in _children(listed) if listed is not None else []:
+        if c.tag != "Coordinate":
+            r.fail(joint, "coordinates", f"expected <Coordinate> elements, got <{c.tag}>")
+        if not c.get("name"):
+            r.fail(joint, "coordinates", "coordinate without a name")
+        out.append(c)
+    return out
+
+
+def _axis_element(r: _Osim, st, i: int):
+    """(coordinate names, raw axis, function, TransformAxis element or None) of axis i."""
+    name = _TRANSFORM_AXES[i]
+    found = [c for c in _children(st) if c.tag == "TransformAxis" and c.get("name") == name]
+    if len(found) > 1:
+        r.fail(st, name, f"{len(found)} TransformAxis elements named {name!r}")
+    ta = found[0] if found else None
+    if ta is None:
+        return [], _DEFAULT_AXES[i], Constant(0.0), None
+    coords = (r.text(ta, "coordinates") or "").split()
+    axis = r.numbers(ta, "axis", 3, _DEFAULT_AXES[i])
+    fn_elements = [c for c in _children(ta) if c.tag not in ("coordinates", "axis")]
+    where = r.where(ta)
+    if len(fn_elements) > 1:
+        r.fail(ta, (), f"expected one function element, found {', '.join(c.tag for c in fn_elements)}")
+    if not fn_elements:
+        fn = Linear(1.0, 0.0) if coords else Constant(0.0)
+    else:
+        fn_element = fn_elements[0]
+        if fn_element.tag not in OSIM_FUNCTION_TAGS:
+            r.fail(ta, fn_element.tag, f"unsupported OpenSim function <{fn_element.tag}>; supported: "
+                                        f"{', '.join(OSIM_FUNCTION_TAGS)}")
+        fn = function_from_osim(fn_element, f"{where}/{fn_element.tag}")
+    if len(coords) > 1:
+        r.fail(ta, "coordinates", f"functions of several coordinates ({', '.join(coords)}) are not supported")
+    return coords, axis, fn, ta
+
+
+def _custom_joint(r: _Osim, joint, gimbal: bool = False) -> tuple[tuple[CoordinateSpec, ...], tuple[TransformSpec, ...]]:
+    listed = _listed_coordinates(r, joint)
+    if gimbal:  # Simbody Gimbal: body-fixed X-Y-Z rotations by the 3 coordinates
+        if len(listed) != 3:
+            r.fail(joint, "coordinates", f"a GimbalJoint has 3 coordinates, got {len(listed)}")
+        coords = tuple(_coordinate(r, c, "rotational") for c in listed)
+        transforms = tuple(TransformSpec("R", axis, c.name, Linear(1.0, 0.0))
+                           for axis, c in zip(_DEFAULT_AXES[:3], coords))
+        return coords, transforms
+    st = joint.find("SpatialTransform")
+    if st is None:
+        r.fail(joint, "SpatialTransform", "a CustomJoint needs a <SpatialTransform>")
+    axes = [_axis_element(r, st, i) for i in range(6)]
+    for start in (0, 3):  # OpenSim refuses collinear axes within the rotations / translations
+        for i in range(start, start + 3):
+            a = np.asarray(axes[i][1], dtype=float)
+            for j in range(i + 1, start + 3):
+                if np.linalg.norm(np.cross(a, axes[j][1])) < 1e-5:
+                    r.fail(st, (), f"{_TRANSFORM_AXES[i]} and {_TRANSFORM_AXES[j]} have collinear axes "
+                                   "(OpenSim refuses to load such a CustomJoint)")
+    order: list[str] = []  # coordinates in order of first appearance (OpenSim reorders them so)
+    for coords, *_ in axes:
+        for c in coords:
+            if c not in order:
+                order.append(c)
+    # Motion types, with OpenSim's rule (CustomJoint::constructCoordinates).
+    motion: dict[str, str] = {}
+    for name in order:
+        mt = None
+        for i, (coords, _, fn, _) in enumerate(axes):
+            if name in coords:
+                if isinstance(fn, Linear) and fn.slope in (1.0, -1.0):
+                    mt = "rotational" if i < 3 else "translational"
+                elif mt is None:
+                    mt = "coupled"
+        if mt == "coupled":
+            mt = "rotational" if any(name in axes[i][0] for i in range(3)) else "translational"
+        motion[name] = mt
+    by_name = {c.get("name"): c for c in listed}
+    coordinates = []
+    for name in order:
+        if name in by_name:
+            coordinates.append(_coordinate(r, by_name[name], motion[name]))
+        else:  # OpenSim creates a coordinate with default properties
+            coordinates.append(CoordinateSpec(name, _COORDINATE_DEFAULT_RANGE, motion=motion[name]))
+    for c in listed:  # listed but driving no axis: still a coordinate of the joint
+        if c.get("name") not in order:
+            coordinates.append(_coordinate(r, c, "rotational"))
+    transforms = []
+    for i in (3, 4, 5, 0, 1, 2):  # translations (parent frame) first, then body-fixed rotations
+        coords, axis, fn, _ = axes[i]
+        unit = tuple(float(v) for v in np.asarray(axis, dtype=float) / np.linalg.norm(axis))
+        kind = "R" if i < 3 else "P"
+        if isinstance(fn, Constant):
+            if fn.value != 0.0:
+                transforms.append(TransformSpec(kind, unit, None, fn))
+            continue
+        if not coords:
+            r.fail(axes[i][3], (), f"a <{type(fn).__name__}> needs a coordinate (only a Constant needs none)")
+        transforms.append(TransformSpec(kind, unit, coords[0], fn))
+    return tuple(coordinates), tuple(transforms)
+
+
+def _joints(r: _Osim, body_names: set[str]) -> list[JointSpec]:
+    elements = []
+    jointset = r.model.find("JointSet/objects")
+    elements += _children(jointset) if jointset is not None else []
+    components = r.model.find("components")
+    elements += [c for c in _children(components) if c.tag in _JOINTS] if components is not None else []
+    out = []
+    for joint in elements:
+        if joint.tag not in _JOINTS:
+            r.fail(joint, (), f"unsupported joint type <{joint.tag}>; supported: {', '.join(_JOINTS)}")
+        name = joint.get("name")
+        if not name:
+            r.fail(joint, (), "joint without a name")
+        jtype, motions, axis = _JOINTS[joint.tag]
+        parent, _, parent_frame = r.frame(r.text(joint, "socket_parent_frame"), joint, "socket_parent_frame")
+        child, _, child_frame = r.frame(r.text(joint, "socket_child_frame"), joint, "socket_child_frame")
+        if child == GROUND:
+            r.fail(joint, "socket_child_frame", "ground as a joint's child (a reversed joint) is not supported; "
+                                                "swap the joint's parent and child frames")
+        if parent == child:
+            r.fail(joint, "socket_child_frame", f"the joint connects body '{child}' to itself")
+        transforms: tuple[TransformSpec, ...] = ()
+        if joint.tag == "CustomJoint" or joint.tag == "GimbalJoint":
+            coords, transforms = _custom_joint(r, joint, gimbal=joint.tag == "GimbalJoint")
+        else:
+            listed = _listed_coordinates(r, joint)
+            if len(listed) != len(motions):
+                r.fail(joint, "coordinates", f"a {joint.tag} has {len(motions)} coordinate(s), got {len(listed)}")
+            coords = tuple(_coordinate(r, c, m) for c, m in zip(listed, motions))
+        out.append(JointSpec(name=name, type=jtype, parent=parent, child=child, parent_frame=parent_frame,
+                             child_frame=child_frame, coordinates=coords, axis=axis, transforms=transforms))
+    return out
+
+
+def _tree_order(r: _Osim, bodies: list[BodySpec], joints: list[JointSpec]) -> list[str]:
+    """Bodies in depth-first order from ground (children in file order)."""
+    parent_of: dict[str, JointSpec] = {}
+    for j in joints:
+        if j.child in parent_of:
+            r.fail(None, f"jointset/{j.name}", f"body '{j.child}' is already the child of joint "
+                                               f"'{parent_of[j.child].name}'; closed loops are not supported "
+                                               "(each body must be the child of exactly one joint)")
+        parent_of[j.child] = j
+    for b in bodies:
+        if b.name not in parent_of:
+            r.fail(None, f"bodyset/{b.name}", "body is not the child of any joint (OpenSim would add a free "
+                                              "joint to ground; add one, e.g. a FreeJoint or WeldJoint)")
+    known = {GROUND, *(b.name for b in bodies)}
+    for j in joints:
+        for side, body in (("socket_parent_frame", j.parent), ("socket_child_frame", j.child)):
+            if body not in known:
+                r.fail(None, f"jointset/{j.name}/{side}", f"frame is on unknown body '{body}'")
+    children: dict[str, list[str]] = {}
+    for j in joints:
+        children.setdefault(j.parent, []).append(j.child)
+    order: list[str] = []
+    stack = list(reversed(children.get(GROUND, [])))
+    while stack:
+        node = stack.pop()
+        order.append(node)
+        stack.extend(reversed(children.get(node, [])))
+    missing = [b.name for b in bodies if b.name not in set(order)]
+    if missing:
+        chain, node = [missing[0]], missing[0]
+        while node in parent_of and parent_of[node].parent not in chain:
+            node = parent_of[node].parent
+            chain.append(node)
+        r.fail(None, f"jointset/{parent_of[missing[0]].name}",
+               f"bodies {', '.join(missing)} are not connected to ground (joints form a cycle: "
+               f"{' -> '.join(chain)}; reversed joints are not supported)")
+    return order
+
+
+# ---------------------------------------------------------------------------------------------
+# Markers and contact
+# ---------------------------------------------------------------------------------------------
+def _point_in_body(r: _Osim, element, frame_tag: str) -> tuple[str, tuple[float, float, float]]:
+    body, pose, _ = r.frame(r.text(element, frame_tag), element, frame_tag)
+    location = np.array(r.numbers(element, "location", 3, (0.0, 0.0, 0.0), "m"))
+    if np.array_equal(pose, np.eye(4)):
+        return body, tuple(float(v) for v in location)
+    return body, tuple(float(v) for v in pose[:3, :3] @ location + pose[:3, 3])
+
+
+def _markers(r: _Osim) -> tuple[PointSpec, ...]:
+    out = []
+    for marker in r.model.iter("Marker"):
+        if id(marker) not in r.paths:  # inside <defaults>
+            continue
+        body, location = _point_in_body(r, marker, "socket_parent_frame")
+        out.append(PointSpec(marker.get("name"), body, location))
+    return tuple(out)
+
+
+def _contact(r: _Osim) -> tuple[tuple[HalfSpaceSpec, ...], tuple[ContactSphereSpec, ...]]:
+    geometry = [g for g in r.components.values() if g.tag.startswith("Contact") and g.find("socket_frame") is not None]
+    half_spaces = {}
+    for g in geometry:
+        if g.tag == "ContactHalfSpace":
+            body, pose, offset = r.frame(r.text(g, "socket_frame"), g, "socket_frame")
+            own = Offset(r.numbers(g, "location", 3, (0.0, 0.0, 0.0), "m"),
+                         r.numbers(g, "orientation", 3, (0.0, 0.0, 0.0), "rad"))
+            frame = own if offset == Offset() else offset_from_matrix(pose @ own.matrix())
+            half_spaces[id(g)] = HalfSpaceSpec(g.get("name"), body, frame)
+    spheres, used = [], set()
+    for force in [c for c in r.components.values() if c.tag == "SmoothSphereHalfSpaceForce"]:
+        if force.find("socket_sphere") is None:
+            r.ignore("SmoothSphereHalfSpaceForce in the OpenSim 4.0 layout (no socket_sphere)", force.get("name"))
+            continue
+        sphere = r.resolve(r.text(force, "socket_sphere"), force, "socket_sphere")
+        plane = r.resolve(r.text(force, "socket_half_space"), force, "socket_half_space")
+        if sphere.tag != "ContactSphere":
+            r.fail(force, "socket_sphere", f"expected a ContactSphere, got <{sphere.tag}>")
+        if plane.tag != "ContactHalfSpace":
+            r.fail(force, "socket_half_space", f"expected a ContactHalfSpace, got <{plane.tag}>")
+        used.add(id(sphere))
+        body, location = _point_in_body(r, sphere, "socket_frame")
+        params = {"radius": r.number(sphere, "radius", unit="m")}
+        for key in CONTACT_PARAMETERS[1:]:
+            if force.find(key) is not None:
+                params[key] = r.number(force, key, unit=_CONTACT_UNITS.get(key, ""))
+        for key, value in params.items():
+            element, tag = (sphere, "radius") if key == "radius" else (force, key)
+            if value < 0 or (value == 0 and key in ("radius", "stiffness", "transition_velocity")):
+                r.fail(element, tag, f"expected a {'positive' if key in ('radius', 'stiffness', 'transition_velocity') else 'nonnegative'} "
+                                     f"number, got {value}")
+        spheres.append(ContactSphereSpec(force.get("name"), body, location, half_spaces[id(plane)].name, params))
+    for g in geometry:
+        if g.tag == "ContactSphere" and id(g) not in used:
+            r.ignore("ContactSphere not used by a SmoothSphereHalfSpaceForce", g.get("name"))
+        elif g.tag not in ("ContactSphere", "ContactHalfSpace"):
+            r.ignore(g.tag, g.get("name"))
+    return tuple(half_spaces.values()), tuple(spheres)
+
+
+# ---------------------------------------------------------------------------------------------
+# Unsupported parts
+# ---------------------------------------------------------------------------------------------
+def _collect_ignored(r: _Osim) -> None:
+    for set_tag in ("ForceSet", *_IGNORED_SETS, "ComponentSet"):
+        objects = r.model.find(f"{set_tag}/objects")
+        for element in _children(objects) if objects is not None else []:
+            if set_tag in ("ForceSet", "ComponentSet") and element.tag in _READ_COMPONENTS:
+                continue
+            r.ignore(element.tag, element.get("name"))
+    components = r.model.find("components")
+    for element in _children(components) if components is not None else []:
+        handled_by_contact = element.tag.startswith("Contact") and element.find("socket_frame") is not None
+        if element.tag not in _READ_COMPONENTS and not handled_by_contact:
+            r.ignore(element.tag, element.get("name"))
+
+
+def _warn_ignored(r: _Osim) -> None:
+    if not r.ignored:
+        return
+    muscles = {k: n for k, n in r.ignored.items() if k.endswith("Muscle")}
+    parts = []
+    if muscles:
+        total = sum(muscles.values())
+        kinds = ", ".join(f"{n} {k}" if len(muscles) > 1 else k for k, n in muscles.items())
+        parts.append(f"{total} muscle{'s' if total > 1 else ''} ({kinds})")
+    for k, n in r.ignored.items():
+        if k in muscles:
+            continue
+        names = r.ignored_names.get(k, [])
+        shown = ", ".join(names[:3]) + (", …" if len(names) > 3 else "")
+        parts.append(f"{n} {k}" + (f" ({shown})" if shown else ""))
+    warnings.warn(f"{r.path}: ignored (not supported yet): {'; '.join(parts)}", UnsupportedOsimWarning,
+                  stacklevel=3)
+
+
+# ---------------------------------------------------------------------------------------------
+# Entry point
+# ---------------------------------------------------------------------------------------------
+def load_osim(path: str | Path) -> ModelSpec:
+    """Read the skeleton of an OpenSim 4.x ``.osim`` model (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.osim`` file.
+
+    Returns
+    -------
+    ModelSpec
+        Bodies and joints in depth-first tree order from ground; markers as points; each
+        ``SmoothSphereHalfSpaceForce`` as a contact sphere (named after the force) against its
+        half-space.
+
+    Raises
+    ------
+    InputError
+        Unreadable or unsafe XML, unsupported joint types or functions, unresolvable frames,
+        invalid numbers, or joints that do not form a tree rooted at ground.
+
+    Warns
+    -----
+    UnsupportedOsimWarning
+        Once per file, listing the ignored elements (muscles, actuators, constraints, …).
+    """
+    path = Path(path)
+    r = _Osim(path)
+    gravity = r.numbers(r.model, "gravity", 3, (0.0, -9.80665, 0.0), "m/s^2")
+    bodies = _bodies(r)
+    joints = _joints(r, {b.name for b in bodies})
+    order = _tree_order(r, bodies, joints)
+    body_by_name = {b.name: b for b in bodies}
+    joint_by_child = {j.child: j for j in joints}
+    points = _markers(r)
+    half_spaces, spheres = _contact(r)
+    _collect_ignored(r)
+    name = r.model.get("name") or path.stem
+    name = name[:-5] if name.lower().endswith(".osim") else name
+    spec = ModelSpec(name=name, bodies=tuple(body_by_name[b] for b in order),
+                     joints=tuple(joint_by_child[b] for b in order), points=points,
+                     half_spaces=half_spaces, contact_spheres=spheres, gravity=gravity, source=str(path))
+    check_unique_names(spec)
+    _warn_ignored(r)
+    return spec
