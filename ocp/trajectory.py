@@ -74,6 +74,10 @@ class Solution(Trajectory):
     w: np.ndarray | None = None
     sealed: bool = False
 
+    def __repr__(self) -> str:
+        return (f"Solution(success={self.success}, status={self.status!r}, iterations={self.iterations}, "
+                f"objective={self.objective!r}, sealed={self.sealed})")
+
     def __getattribute__(self, name):
         if name in ("states", "controls", "algebraics") and object.__getattribute__(self, "sealed"):
             raise RuntimeError(f"the solver failed ({object.__getattribute__(self, 'status')}); this solution is "
@@ -81,4 +85,7 @@ class Solution(Trajectory):
         return object.__getattribute__(self, name)
 
     def unseal(self) -> Solution:
-        return replace(self, sealed=False)
+        from dataclasses import fields
+
+        values = {f.name: object.__getattribute__(self, f.name) for f in fields(self)}
+        return Solution(**{**values, "sealed": False})

@@ -1,0 +1,119 @@
+"""Solving problems end to end: the pendulum swing-up under every scheme, implicit vs
+explicit dynamics, re-simulation, warm starts and the objective breakdown."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.interpolate import interp1d
+
+from ocp.problem.spec import load_problem_spec
+from ocp.run import Run
+
+ROOT = Path(__file__).resolve().parents[2]
+SWING = ROOT / "problems/pendulum/swing_up.yaml"
+FIXED = {"time.final": 1.2, "goals": {"effort": {"type": "effort", "weight": 1.0}}, "solver.print_level": 0}
+
+
+def solve(path=SWING, **overrides):
+    spec = load_problem_spec(path, {**FIXED, **overrides})
+    run = Run.build(spec, print_level=0)
+    return run, run.solve()
+
+
+@pytest.fixture(scope="module")
+def reference():
+    """Fine mesh: Hermite–Simpson, 200 intervals."""
+    return solve(**{"mesh.intervals": 200})[1]
+
+
+@pytest.mark.parametrize("scheme, degree", [("trapezoidal", 3), ("hermite_simpson", 3), ("radau", 3)])
+def test_pendulum_swing_up_matches_fine_mesh(reference, scheme, degree):
+    run, sol = solve(**{"mesh.scheme": scheme, "mesh.degree": degree, "mesh.intervals": 40})
+    assert sol.success and reference.success
+    tol = 1e-2 if scheme == "trapezoidal" else 1e-4
+    assert sol.objective == pytest.approx(reference.objective, rel=tol)
+    rms = reference.compare_rms(sol, ["/q/theta"])["/q/theta"]
+    assert rms < (2e-2 if scheme == "trapezoidal" else 2e-3)
+    assert sol.get("/q/theta")[-1] == pytest.approx(np.pi, abs=1e-8)
+
+
+def test_implicit_and_explicit_dynamics_agree():
+    _, imp = solve(**{"dynamics.mode": "implicit"})
+    _, exp = solve(**{"dynamics.mode": "explicit"})
+    assert imp.success and exp.success
+    assert imp.objective == pytest.approx(exp.objective, rel=1e-6)
+    assert np.abs(imp.get("/q/theta") - exp.get("/q/theta")).max() < 1e-5
+    assert not exp.algebraic_names and imp.algebraic_names == ("/qddot/theta",)
+
+
+def test_implicit_and_explicit_agree_on_a_planar_leg(tmp_path):
+    """leg3 (6 coordinates, floating pelvis held by actuators, no contact): raise the hip."""
+    problem = tmp_path / "leg.yaml"
+    problem.write_text(f"""
+name: leg_raise
+model: {ROOT / 'models/leg3/model.yaml'}
+dynamics:
+  contact: false
+  actuators: {{".*": {{optimal_force: 300.0, bounds: [-2, 2]}}}}
+time: {{final: 0.8}}
+mesh: {{intervals: 15}}
+variables:
+  "/q/.*": {{initial: [0, 0], final: [0, 0]}}
+  /q/pelvis_ty: {{initial: 0.95, final: 0.95}}
+  /q/hip_flexion: {{initial: 0.0, final: 0.9}}
+  /q/knee_angle: {{initial: 0.0, final: -0.6}}
+  "/qdot/.*": {{bounds: [-20, 20], initial: 0.0, final: 0.0}}
+goals:
+  effort: {{type: effort, weight: 1.0}}
+solver: {{print_level: 0, tolerance: 1.0e-8}}
+""")
+    # The problem has several local optima (measured from the default guess: implicit 0.3228,
+    # explicit 0.3209); a solution of one formulation must be a solution of the other.
+    runs = {m: Run.build(load_problem_spec(problem, {"dynamics.mode": m}), print_level=0)
+            for m in ("implicit", "explicit")}
+    a = runs["implicit"].solve()
+    assert a.success and runs["explicit"].solve().success
+    b = runs["explicit"].solve(guess=a)
+    assert b.success and b.iterations <= 30
+    assert a.objective == pytest.approx(b.objective, rel=1e-7)
+    for n in a.state_names:  # the optimum is flat along the pelvis motion: 2.7e-4 rad measured
+        assert np.abs(a.get(n) - b.get(n)).max() < 1e-3, n
+
+
+def test_resimulation_error_shrinks_with_the_mesh():
+    """Integrate the optimal torque (interpolated) with solve_ivp; the final-state error of the
+    collocated motion is small and decreases when the mesh is refined."""
+    errors = []
+    for n in (20, 40):
+        run, sol = solve(**{"mesh.intervals": n})
+        sk = run.problem.model.skeleton
+        u = interp1d(sol.time, sol.get("/control/theta"), kind="quadratic")
+
+        def rhs(t, y, u=u, sk=sk):
+            return [y[1], float(sk.forward_dynamics(y[0], y[1], 10.0 * u(t), 0))]
+        sim = solve_ivp(rhs, (sol.time[0], sol.time[-1]), [0.0, 0.0], t_eval=sol.time, rtol=1e-10, atol=1e-10)
+        errors.append(np.abs(sim.y[0] - sol.get("/q/theta")).max())
+    assert errors[0] < 0.05
+    assert errors[1] < errors[0] / 2
+
+
+def test_warm_start_converges_in_few_iterations_and_terms_sum():
+    run, sol = solve(**{"time.final": [0.5, 5.0], "goals.time": {"type": "final_time", "weight": 1.0},
+                        "goals.effort": {"type": "effort", "weight": 0.1}})
+    assert sol.success
+    assert sum(sol.objective_terms.values()) == pytest.approx(sol.objective, rel=1e-12)
+    assert set(sol.objective_terms) == {"time", "effort"}
+    again = run.solve(warm=sol)
+    assert again.success and again.iterations <= 5
+    assert again.objective == pytest.approx(sol.objective, rel=1e-8)
+
+
+def test_failed_solve_is_sealed():
+    run, sol = solve(**{"solver.max_iterations": 2})
+    assert not sol.success and sol.sealed
+    with pytest.raises(RuntimeError, match="sealed"):
+        sol.states  # noqa: B018
+    assert sol.unseal().states.shape[0] == 2
