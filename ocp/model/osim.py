@@ -67,6 +67,16 @@ CustomJoint
     translation axis so, and otherwise (OpenSim's ``Coupled``) "rotational" if it appears on any
     rotation axis, else "translational".
 
+Speeds
+    Positions agree with OpenSim for every joint type, and for all joints except BallJoint and
+    FreeJoint OpenSim's coordinate speeds are the coordinates' time derivatives, as in sinew.
+    For **BallJoint and FreeJoint, OpenSim's speeds of the three rotational coordinates are the
+    angular velocity of the child joint frame relative to the parent joint frame, expressed in
+    the parent frame** (Simbody's Ball/Free mobilizers), not the Euler angle rates sinew uses:
+    ``w = E(q) q̇`` with ``E = [x, Rx(rx) y, Rx(rx) Ry(ry) z]``. OpenSim speeds, accelerations
+    and generalized forces of those coordinates must be converted (``τ_sinew = Eᵀ τ_OpenSim``);
+    the Euler angles themselves are the same.
+
 Coordinates keep OpenSim's defaults when a property is absent: default value 0, range
 [-10, 10], not clamped, not locked. Bodies and joints are stored in depth-first tree order from
 ground (children in file order), so ``spec.coordinates`` may be ordered differently from
@@ -87,10 +97,19 @@ import numpy as np
 from ..errors import InputError
 from .functions import OSIM_FUNCTION_TAGS, Constant, Linear, function_from_osim
 from .load import CONTACT_PARAMETERS, GROUND, check_unique_names, inertia_matrix
-from .spec import (BodySpec, ContactSphereSpec, CoordinateSpec, HalfSpaceSpec, JointSpec,
-                   ModelSpec, Offset, PointSpec, TransformSpec)
+from .spec import (
+    BodySpec,
+    ContactSphereSpec,
+    CoordinateSpec,
+    HalfSpaceSpec,
+    JointSpec,
+    ModelSpec,
+    Offset,
+    PointSpec,
+    TransformSpec,
+)
 
-__all__ = ["load_osim", "UnsupportedOsimWarning"]
+__all__ = ["UnsupportedOsimWarning", "load_osim"]
 
 
 class UnsupportedOsimWarning(UserWarning):
@@ -209,6 +228,8 @@ class _Osim:
             child_xml = child_path if name is not None else f"{xml_path}/{child.tag}"
             self.xml_paths[id(child)] = child_xml
             self._index(child, child_path, child_xml)
+        if not path and element.find("Ground") is not None and element.find("Ground").get("name") is None:
+            self.components.setdefault(f"/{GROUND}", element.find("Ground"))  # OpenSim's default name
 
     # -- locations and errors
     def where(self, element=None, *tags: str) -> str:
@@ -241,7 +262,8 @@ class _Osim:
         except ValueError:
             self.fail(element, tag, f"expected {n or 'some'} number(s){f' in {unit}' if unit else ''}, got {text!r}")
         if n is not None and len(values) != n:
-            self.fail(element, tag, f"expected {n} number(s){f' in {unit}' if unit else ''}, got {len(values)}: {text!r}")
+            self.fail(element, tag,
+                      f"expected {n} number(s){f' in {unit}' if unit else ''}, got {len(values)}: {text!r}")
         if not all(math.isfinite(v) for v in values):
             self.fail(element, tag, f"expected finite numbers, got {text!r}")
         return values
@@ -326,8 +348,11 @@ def offset_from_matrix(T: np.ndarray) -> Offset:
 # ---------------------------------------------------------------------------------------------
 def _bodies(r: _Osim) -> list[BodySpec]:
     objects = r.model.find("BodySet/objects")
+    components = r.model.find("components")
+    elements = _children(objects) if objects is not None else []
+    elements += [c for c in _children(components) if c.tag == "Body"] if components is not None else []
     out = []
-    for element in _children(objects) if objects is not None else []:
+    for element in elements:
         if element.tag != "Body":
             r.fail(element, (), f"unsupported body type <{element.tag}>")
         name = element.get("name")
@@ -419,7 +444,8 @@ def _axis_element(r: _Osim, st, i: int):
     return coords, axis, fn, ta
 
 
-def _custom_joint(r: _Osim, joint, gimbal: bool = False) -> tuple[tuple[CoordinateSpec, ...], tuple[TransformSpec, ...]]:
+def _custom_joint(r: _Osim, joint, gimbal: bool = False
+                  ) -> tuple[tuple[CoordinateSpec, ...], tuple[TransformSpec, ...]]:
     listed = _listed_coordinates(r, joint)
     if gimbal:  # Simbody Gimbal: body-fixed X-Y-Z rotations by the 3 coordinates
         if len(listed) != 3:
@@ -577,7 +603,8 @@ def _markers(r: _Osim) -> tuple[PointSpec, ...]:
 
 
 def _contact(r: _Osim) -> tuple[tuple[HalfSpaceSpec, ...], tuple[ContactSphereSpec, ...]]:
-    geometry = [g for g in r.components.values() if g.tag.startswith("Contact") and g.find("socket_frame") is not None]
+    geometry = [g for g in r.components.values()
+                if g.tag.startswith("Contact") and g.find("socket_frame") is not None]
     half_spaces = {}
     for g in geometry:
         if g.tag == "ContactHalfSpace":
@@ -605,9 +632,9 @@ def _contact(r: _Osim) -> tuple[tuple[HalfSpaceSpec, ...], tuple[ContactSphereSp
                 params[key] = r.number(force, key, unit=_CONTACT_UNITS.get(key, ""))
         for key, value in params.items():
             element, tag = (sphere, "radius") if key == "radius" else (force, key)
-            if value < 0 or (value == 0 and key in ("radius", "stiffness", "transition_velocity")):
-                r.fail(element, tag, f"expected a {'positive' if key in ('radius', 'stiffness', 'transition_velocity') else 'nonnegative'} "
-                                     f"number, got {value}")
+            positive = key in ("radius", "stiffness", "transition_velocity")
+            if value < 0 or (positive and value == 0):
+                r.fail(element, tag, f"expected a {'positive' if positive else 'nonnegative'} number, got {value}")
         spheres.append(ContactSphereSpec(force.get("name"), body, location, half_spaces[id(plane)].name, params))
     for g in geometry:
         if g.tag == "ContactSphere" and id(g) not in used:

@@ -317,15 +317,32 @@ class Skeleton:
 
     @property
     def center_of_mass(self) -> ca.Function:
-        """(q, v) → (whole-body centre of mass position (m), velocity (m/s)), ground."""
-        return self._function("center_of_mass", "qv", lambda s: list(self._raw["com"](s["qf"], s["vf"])),
-                              ["q", "v"], ["position", "velocity"])
+        """(q, v) → (whole-body centre of mass position (m), velocity (m/s)), ground.
+
+        Bodies welded to ground count too: Pinocchio keeps them in the world body's inertia,
+        which its centre-of-mass routine leaves out, so they are added back here.
+        """
+        Y0 = self.pin_model.inertias[0]
+        m0, c0, total = float(Y0.mass), ca.DM(np.asarray(Y0.lever)), self.spec.total_mass
+
+        def out(s):
+            c, vc = self._raw["com"](s["qf"], s["vf"])
+            if m0 == 0.0:
+                return [c, vc]
+            return [(c * (total - m0) + m0 * c0) / total, vc * (total - m0) / total]
+        return self._function("center_of_mass", "qv", out, ["q", "v"], ["position", "velocity"])
 
     @property
     def energy(self) -> ca.Function:
-        """(q, v) → (kinetic energy (J), potential energy in gravity (J), zero at the ground origin)."""
-        return self._function("energy", "qv", lambda s: list(self._raw["energy"](s["qf"], s["vf"])),
-                              ["q", "v"], ["kinetic", "potential"])
+        """(q, v) → (kinetic energy (J), potential energy in gravity (J), zero at the ground origin;
+        bodies welded to ground included)."""
+        Y0 = self.pin_model.inertias[0]
+        pe0 = -float(Y0.mass) * float(np.dot(self.spec.gravity, np.asarray(Y0.lever)))
+
+        def out(s):
+            ke, pe = self._raw["energy"](s["qf"], s["vf"])
+            return [ke, pe + pe0]
+        return self._function("energy", "qv", out, ["q", "v"], ["kinetic", "potential"])
 
     # ------------------------------------------------------------------ numbers
     @property

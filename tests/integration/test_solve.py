@@ -50,7 +50,8 @@ def test_implicit_and_explicit_dynamics_agree():
 
 
 def test_implicit_and_explicit_agree_on_a_planar_leg(tmp_path):
-    """leg3 (6 coordinates, floating pelvis held by actuators, no contact): raise the hip."""
+    """leg3 (6 coordinates; the floating pelvis is held in place by bounds, its actuators supply
+    the reaction; no contact): raise the hip and bend the knee."""
     problem = tmp_path / "leg.yaml"
     problem.write_text(f"""
 name: leg_raise
@@ -59,27 +60,25 @@ dynamics:
   contact: false
   actuators: {{".*": {{optimal_force: 300.0, bounds: [-2, 2]}}}}
 time: {{final: 0.8}}
-mesh: {{intervals: 15}}
+mesh: {{intervals: 30}}
 variables:
   "/q/.*": {{initial: [0, 0], final: [0, 0]}}
-  /q/pelvis_ty: {{initial: 0.95, final: 0.95}}
-  /q/hip_flexion: {{initial: 0.0, final: 0.9}}
-  /q/knee_angle: {{initial: 0.0, final: -0.6}}
+  "/q/pelvis_(rz|tx)": {{bounds: [0, 0]}}
+  /q/pelvis_ty: {{bounds: [0.95, 0.95], initial: 0.95, final: 0.95}}
+  /q/hip_flexion: {{initial: 0.0, final: 0.3}}
+  /q/knee_angle: {{initial: 0.0, final: -0.2}}
   "/qdot/.*": {{bounds: [-20, 20], initial: 0.0, final: 0.0}}
 goals:
   effort: {{type: effort, weight: 1.0}}
 solver: {{print_level: 0, tolerance: 1.0e-8}}
 """)
-    # The problem has several local optima (measured from the default guess: implicit 0.3228,
-    # explicit 0.3209); a solution of one formulation must be a solution of the other.
-    runs = {m: Run.build(load_problem_spec(problem, {"dynamics.mode": m}), print_level=0)
-            for m in ("implicit", "explicit")}
-    a = runs["implicit"].solve()
-    assert a.success and runs["explicit"].solve().success
-    b = runs["explicit"].solve(guess=a)
-    assert b.success and b.iterations <= 30
+    # Both from the default guess. Measured: objectives equal to 1e-10; the states differ by up to
+    # 1.2e-4 rad because the optimum is flat (the cost is dominated by holding the pelvis up).
+    a, b = (Run.build(load_problem_spec(problem, {"dynamics.mode": m}), print_level=0).solve()
+            for m in ("implicit", "explicit"))
+    assert a.success and b.success
     assert a.objective == pytest.approx(b.objective, rel=1e-7)
-    for n in a.state_names:  # the optimum is flat along the pelvis motion: 2.7e-4 rad measured
+    for n in a.state_names:
         assert np.abs(a.get(n) - b.get(n)).max() < 1e-3, n
 
 

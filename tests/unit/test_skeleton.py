@@ -67,6 +67,13 @@ def test_compiled_functions_match_numeric_pinocchio(shipped_skeleton):
         ke, pe = raw["energy"](q, v)
         assert float(ke) == pytest.approx(pin.computeKineticEnergy(m, d, q, v), abs=TOL)
         assert float(pe) == pytest.approx(pin.computePotentialEnergy(m, d, q), abs=TOL * 10)
+        # whole-body com including bodies welded to ground (pinocchio's universe inertia)
+        Y0, total = m.inertias[0], sk.spec.total_mass
+        com_all = (pin.centerOfMass(m, d, q) * (total - Y0.mass) + Y0.mass * Y0.lever) / total
+        qm = np.linalg.lstsq(np.array(ca.Function("G", [sk._sym["q"]], [sk._sym["G"]])(np.zeros(sk.n_q))),
+                             q, rcond=None)[0] if not sk.is_coupled else None
+        if qm is not None:
+            assert np.allclose(np.array(sk.center_of_mass(qm, np.zeros(sk.n_q))[0]).ravel(), com_all, atol=TOL)
 
 
 def test_rnea_jacobians_match_pinocchio_derivatives(shipped_skeleton):
