@@ -37,30 +37,30 @@ import numpy as np
 
 __all__ = [
     "ACTIVE_FORCE_LENGTH_COEFFICIENTS",
-    "PASSIVE_EXPONENTIAL_SHAPE",
-    "TENDON_C1",
-    "TENDON_C2",
-    "TENDON_C3",
     "FORCE_VELOCITY_D1",
     "FORCE_VELOCITY_D2",
     "FORCE_VELOCITY_D3",
     "FORCE_VELOCITY_D4",
-    "MIN_NORM_FIBER_LENGTH",
     "MAX_NORM_FIBER_LENGTH",
-    "MIN_NORM_TENDON_FORCE",
     "MAX_NORM_TENDON_FORCE",
+    "MIN_NORM_FIBER_LENGTH",
+    "MIN_NORM_TENDON_FORCE",
+    "PASSIVE_EXPONENTIAL_SHAPE",
+    "TENDON_C1",
+    "TENDON_C2",
+    "TENDON_C3",
     "active_force_length",
     "active_force_length_derivative",
-    "passive_force_length",
-    "passive_force_length_derivative",
-    "passive_force_length_inverse",
     "force_velocity",
     "force_velocity_derivative",
     "force_velocity_inverse",
-    "tendon_stiffness_parameter",
+    "passive_force_length",
+    "passive_force_length_derivative",
+    "passive_force_length_inverse",
     "tendon_force_length",
     "tendon_force_length_derivative",
     "tendon_force_length_inverse",
+    "tendon_stiffness_parameter",
 ]
 
 # Active force-length curve: rows (b1, b2, b3, b4) of the three Gaussian-like terms
@@ -93,7 +93,7 @@ def _ops(*args: Any):
 
 def _num(x: Any) -> Any:
     """numpy arrays for numeric input (lists, tuples), CasADi objects untouched."""
-    if isinstance(x, _CASADI_TYPES) or isinstance(x, (float, int)):
+    if isinstance(x, (*_CASADI_TYPES, float, int)):
         return x
     return np.asarray(x, dtype=float)
 
@@ -153,9 +153,11 @@ def active_force_length_derivative(norm_fiber_length: Any, width_scale: Any = 1.
     x = _width_argument(_num(norm_fiber_length), scale)
     total = 0.0
     for b1, b2, b3, b4 in ACTIVE_FORCE_LENGTH_COEFFICIENTS:
-        total = total + (
-            b1 * ops.exp(-0.5 * (x - b2) ** 2 / (b3 + b4 * x) ** 2) * (b2 - x) * (b3 + b2 * b4)
-        ) / (b3 + b4 * x) ** 3
+        total = (
+            total
+            + (b1 * ops.exp(-0.5 * (x - b2) ** 2 / (b3 + b4 * x) ** 2) * (b2 - x) * (b3 + b2 * b4))
+            / (b3 + b4 * x) ** 3
+        )
     return _out(total / scale)
 
 
@@ -191,7 +193,9 @@ def passive_force_length_derivative(norm_fiber_length: Any, strain_at_one_norm_f
     e0 = _num(strain_at_one_norm_force)
     _, denominator = _passive_offset_and_denominator(e0, ops)
     l = _num(norm_fiber_length)
-    return _out(PASSIVE_EXPONENTIAL_SHAPE * ops.exp(PASSIVE_EXPONENTIAL_SHAPE * (l - 1.0) / e0) / (e0 * denominator))
+    return _out(
+        PASSIVE_EXPONENTIAL_SHAPE * ops.exp(PASSIVE_EXPONENTIAL_SHAPE * (l - 1.0) / e0) / (e0 * denominator)
+    )
 
 
 def passive_force_length_inverse(multiplier: Any, strain_at_one_norm_force: Any = 0.6) -> Any:
@@ -221,7 +225,9 @@ def force_velocity(norm_fiber_velocity: Any) -> Any:
     """
     ops = _ops(norm_fiber_velocity)
     v = _num(norm_fiber_velocity)
-    return _out(FORCE_VELOCITY_D1 * ops.arcsinh(FORCE_VELOCITY_D2 * v + FORCE_VELOCITY_D3) + FORCE_VELOCITY_D4)
+    return _out(
+        FORCE_VELOCITY_D1 * ops.arcsinh(FORCE_VELOCITY_D2 * v + FORCE_VELOCITY_D3) + FORCE_VELOCITY_D4
+    )
 
 
 def force_velocity_derivative(norm_fiber_velocity: Any) -> Any:
@@ -239,7 +245,9 @@ def force_velocity_inverse(multiplier: Any) -> Any:
     """
     ops = _ops(multiplier)
     f = _num(multiplier)
-    return _out((ops.sinh((f - FORCE_VELOCITY_D4) / FORCE_VELOCITY_D1) - FORCE_VELOCITY_D3) / FORCE_VELOCITY_D2)
+    return _out(
+        (ops.sinh((f - FORCE_VELOCITY_D4) / FORCE_VELOCITY_D1) - FORCE_VELOCITY_D3) / FORCE_VELOCITY_D2
+    )
 
 
 def tendon_stiffness_parameter(strain_at_one_norm_force: Any = 0.049) -> Any:

@@ -26,9 +26,10 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -36,7 +37,7 @@ import numpy as np
 from ..errors import InputError
 from . import muscle_curves as curves
 
-__all__ = ["TendonMode", "MuscleParameters", "MuscleSet", "OUTPUT_NAMES"]
+__all__ = ["OUTPUT_NAMES", "MuscleParameters", "MuscleSet", "TendonMode"]
 
 
 class TendonMode(str, enum.Enum):
@@ -91,7 +92,7 @@ OUTPUT_NAMES = (
 )
 
 _FLOAT_FIELDS = {
-    # name: (default or None if required, check, description of the check)
+    # name: (default, or None if required; kind of range check, see _CHECK_TEXT)
     "max_isometric_force": (None, "pos"),
     "optimal_fiber_length": (None, "pos"),
     "tendon_slack_length": (None, "pos"),
@@ -243,12 +244,14 @@ class MuscleParameters:
         if arr.ndim == 0:
             arr = np.full(n, arr.item(), dtype=dtype)
         elif arr.shape != (n,):
-            raise InputError(f"{self.where}.{fname}", f"expected {n} values (one per muscle), got shape {arr.shape}")
+            raise InputError(
+                f"{self.where}.{fname}", f"expected {n} values (one per muscle), got shape {arr.shape}"
+            )
         arr.setflags(write=False)
         return arr
 
     @classmethod
-    def from_records(cls, records: Sequence[Mapping[str, Any]], where: str = "muscles") -> "MuscleParameters":
+    def from_records(cls, records: Sequence[Mapping[str, Any]], where: str = "muscles") -> MuscleParameters:
         """From one mapping per muscle (``{"name": ..., "max_isometric_force": ..., ...}``).
 
         Missing optional properties take the defaults; an unknown key raises
@@ -265,7 +268,10 @@ class MuscleParameters:
             names.append(name)
             unknown = sorted(set(record) - known - {"name"})
             if unknown:
-                raise InputError(f"{where}.{label}.{unknown[0]}", f"unknown muscle property; known: {', '.join(sorted(known))}")
+                raise InputError(
+                    f"{where}.{label}.{unknown[0]}",
+                    f"unknown muscle property; known: {', '.join(sorted(known))}",
+                )
             for key in ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length"):
                 if key not in record:
                     raise InputError(f"{where}.{label}.{key}", "required property is missing")
@@ -283,15 +289,21 @@ class MuscleParameters:
         try:
             return self.names.index(name)
         except ValueError:
-            raise InputError(f"{self.where}", f"no muscle named '{name}'; muscles: {', '.join(self.names)}") from None
+            raise InputError(
+                f"{self.where}", f"no muscle named '{name}'; muscles: {', '.join(self.names)}"
+            ) from None
 
-    def subset(self, names: Sequence[str]) -> "MuscleParameters":
+    def subset(self, names: Sequence[str]) -> MuscleParameters:
         """The parameters of the named muscles, in the given order."""
         idx = [self.index(n) for n in names]
-        values = {f.name: getattr(self, f.name)[idx] for f in dataclasses.fields(self) if f.name not in ("names", "where")}
+        values = {
+            f.name: getattr(self, f.name)[idx]
+            for f in dataclasses.fields(self)
+            if f.name not in ("names", "where")
+        }
         return MuscleParameters(names=tuple(names), where=self.where, **values)
 
-    def replace(self, **changes: Any) -> "MuscleParameters":
+    def replace(self, **changes: Any) -> MuscleParameters:
         """A copy with some properties changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
@@ -309,7 +321,9 @@ class MuscleParameters:
         if not isinstance(other, MuscleParameters):
             return NotImplemented
         return all(
-            np.array_equal(getattr(self, f.name), getattr(other, f.name)) if f.name != "names" else self.names == other.names
+            np.array_equal(getattr(self, f.name), getattr(other, f.name))
+            if f.name != "names"
+            else self.names == other.names
             for f in dataclasses.fields(self)
             if f.compare
         )
@@ -378,7 +392,11 @@ class MuscleSet:
         ``da/dt = [(f + 0.5) / (tau_a z) + (0.5 - f) z / tau_d] (e - a)``.
         """
         p = self.params
-        tau_a, tau_d, b = _col(p.activation_time_constant), _col(p.deactivation_time_constant), _col(p.activation_dynamics_smoothing)
+        tau_a, tau_d, b = (
+            _col(p.activation_time_constant),
+            _col(p.deactivation_time_constant),
+            _col(p.activation_dynamics_smoothing),
+        )
         z = 0.5 + 1.5 * activation
         f = 0.5 * ca.tanh(b * (excitation - activation))
         return ((f + 0.5) / (tau_a * z) + (0.5 - f) * z / tau_d) * (excitation - activation)
@@ -399,7 +417,11 @@ class MuscleSet:
         """
         mode = TendonMode(mode)
         p = self.params
-        F0, l_opt, l_s = _col(p.max_isometric_force), _col(p.optimal_fiber_length), _col(p.tendon_slack_length)
+        F0, l_opt, l_s = (
+            _col(p.max_isometric_force),
+            _col(p.optimal_fiber_length),
+            _col(p.tendon_slack_length),
+        )
         w = _col(p.fiber_width)
         v_max = _col(p.max_contraction_velocity) * l_opt  # m/s
         e_T = _col(p.tendon_strain_at_one_norm_force)
@@ -504,7 +526,9 @@ class MuscleSet:
     # ---------------------------------------------------------------- Functions
     _MT_INPUTS = ("activation", "muscle_tendon_length", "muscle_tendon_velocity")
 
-    def _function(self, name: str, mode: TendonMode, inputs: Sequence[str], outputs: Sequence[str]) -> ca.Function:
+    def _function(
+        self, name: str, mode: TendonMode, inputs: Sequence[str], outputs: Sequence[str]
+    ) -> ca.Function:
         syms = {k: self._sym(k) for k in inputs}
         values = self.muscle_expressions(
             mode,
@@ -529,7 +553,13 @@ class MuscleSet:
     def activation_rate(self) -> ca.Function:
         """``(excitation, activation) -> activation_rate`` (1/s)."""
         e, a = self._sym("excitation"), self._sym("activation")
-        return ca.Function("activation_rate", [e, a], [self.activation_rate_expression(e, a)], ["excitation", "activation"], ["activation_rate"])
+        return ca.Function(
+            "activation_rate",
+            [e, a],
+            [self.activation_rate_expression(e, a)],
+            ["excitation", "activation"],
+            ["activation_rate"],
+        )
 
     @cached_property
     def rigid_force(self) -> ca.Function:
@@ -543,7 +573,9 @@ class MuscleSet:
         ``F~T - F_M cos(alpha) / F0`` (-): OpenSim's ``calcEquilibriumResidual`` divided by F0.
         """
         inputs = self._MT_INPUTS + ("norm_tendon_force", "norm_tendon_force_derivative")
-        return self._function("muscle_implicit_residual", TendonMode.IMPLICIT, inputs, ("equilibrium_residual",))
+        return self._function(
+            "muscle_implicit_residual", TendonMode.IMPLICIT, inputs, ("equilibrium_residual",)
+        )
 
     @cached_property
     def implicit_outputs(self) -> ca.Function:
@@ -555,7 +587,12 @@ class MuscleSet:
     def explicit_tendon_force_derivative(self) -> ca.Function:
         """``(activation, l_MT, v_MT, norm_tendon_force) -> norm_tendon_force_derivative`` (1/s)."""
         inputs = self._MT_INPUTS + ("norm_tendon_force",)
-        return self._function("muscle_explicit_tendon_force_derivative", TendonMode.EXPLICIT, inputs, ("norm_tendon_force_derivative",))
+        return self._function(
+            "muscle_explicit_tendon_force_derivative",
+            TendonMode.EXPLICIT,
+            inputs,
+            ("norm_tendon_force_derivative",),
+        )
 
     @cached_property
     def explicit_outputs(self) -> ca.Function:
@@ -566,20 +603,32 @@ class MuscleSet:
     def outputs(self, mode: TendonMode | str) -> ca.Function:
         """The Function returning :data:`OUTPUT_NAMES` for a tendon mode."""
         mode = TendonMode(mode)
-        return {TendonMode.RIGID: self.rigid_force, TendonMode.IMPLICIT: self.implicit_outputs, TendonMode.EXPLICIT: self.explicit_outputs}[mode]
+        return {
+            TendonMode.RIGID: self.rigid_force,
+            TendonMode.IMPLICIT: self.implicit_outputs,
+            TendonMode.EXPLICIT: self.explicit_outputs,
+        }[mode]
 
     @cached_property
     def tendon_force(self) -> ca.Function:
         """``norm_tendon_force -> tendon_force`` (N) = ``F0 F~T``."""
         x = self._sym("norm_tendon_force")
-        return ca.Function("tendon_force", [x], [_col(self.params.max_isometric_force) * x], ["norm_tendon_force"], ["tendon_force"])
+        return ca.Function(
+            "tendon_force",
+            [x],
+            [_col(self.params.max_isometric_force) * x],
+            ["norm_tendon_force"],
+            ["tendon_force"],
+        )
 
     @cached_property
     def tendon_length(self) -> ca.Function:
         """``norm_tendon_force -> tendon_length`` (m) = ``l_s f_T^-1(F~T)``."""
         x = self._sym("norm_tendon_force")
         p = self.params
-        out = _col(p.tendon_slack_length) * curves.tendon_force_length_inverse(x, _col(p.tendon_strain_at_one_norm_force))
+        out = _col(p.tendon_slack_length) * curves.tendon_force_length_inverse(
+            x, _col(p.tendon_strain_at_one_norm_force)
+        )
         return ca.Function("tendon_length", [x], [out], ["norm_tendon_force"], ["tendon_length"])
 
     @cached_property
@@ -587,14 +636,24 @@ class MuscleSet:
         """``tendon_length`` (m) ``-> norm_tendon_force`` = ``f_T(l_T / l_s)``."""
         x = self._sym("tendon_length")
         p = self.params
-        out = curves.tendon_force_length(x / _col(p.tendon_slack_length), _col(p.tendon_strain_at_one_norm_force))
-        return ca.Function("norm_tendon_force_from_length", [x], [out], ["tendon_length"], ["norm_tendon_force"])
+        out = curves.tendon_force_length(
+            x / _col(p.tendon_slack_length), _col(p.tendon_strain_at_one_norm_force)
+        )
+        return ca.Function(
+            "norm_tendon_force_from_length", [x], [out], ["tendon_length"], ["norm_tendon_force"]
+        )
 
     @cached_property
     def simple_force(self) -> ca.Function:
         """``activation -> tendon_force`` (N) = ``a F0``: no force–length–velocity, no tendon."""
         a = self._sym("activation")
-        return ca.Function("muscle_simple_force", [a], [_col(self.params.max_isometric_force) * a], ["activation"], ["tendon_force"])
+        return ca.Function(
+            "muscle_simple_force",
+            [a],
+            [_col(self.params.max_isometric_force) * a],
+            ["activation"],
+            ["tendon_force"],
+        )
 
     # ---------------------------------------------------------------- numerics
     def equilibrium_norm_tendon_force(
@@ -620,7 +679,10 @@ class MuscleSet:
             Numbers or arrays broadcastable to ``(n_muscles,)``.
         """
         n = self.n_muscles
-        args = [np.broadcast_to(np.asarray(x, dtype=float), (n,)).reshape(n, 1) for x in (activation, muscle_tendon_length, muscle_tendon_velocity, norm_tendon_force_derivative)]
+        args = [
+            np.broadcast_to(np.asarray(x, dtype=float), (n,)).reshape(n, 1)
+            for x in (activation, muscle_tendon_length, muscle_tendon_velocity, norm_tendon_force_derivative)
+        ]
         a, l, v, d = args
 
         def res(x: np.ndarray) -> np.ndarray:
@@ -631,7 +693,9 @@ class MuscleSet:
         bad = ~(r_lo * r_hi <= 0)
         if np.any(bad):
             names = [self.names[i] for i in np.flatnonzero(bad)]
-            raise ValueError(f"no fibre-tendon equilibrium in [{lower}, {upper}] for muscle(s) {', '.join(names)}")
+            raise ValueError(
+                f"no fibre-tendon equilibrium in [{lower}, {upper}] for muscle(s) {', '.join(names)}"
+            )
         for _ in range(200):
             if np.all(hi - lo <= tolerance):
                 break
