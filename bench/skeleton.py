@@ -68,7 +68,10 @@ def bench_model(path: Path) -> dict:
     for key, f, args in (("inverse_dynamics", sk.inverse_dynamics, (q, v, a, W)),
                          ("forward_dynamics", sk.forward_dynamics, (q, v, a, W)),
                          ("mass_matrix", sk.mass_matrix, (q,))):
-        fe = f.expand() if not f.is_a("SXFunction") else f
+        try:
+            fe = f if f.is_a("SXFunction") else f.expand()
+        except RuntimeError:  # coupled models: forward dynamics holds an MX linear solve
+            fe = f
         row[f"{key}_instructions"] = int(fe.n_instructions())
         row[f"{key}_us"] = _eval_us(fe, args)
     return row

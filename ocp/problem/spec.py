@@ -198,7 +198,7 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
         r.fail("mesh.intervals", f"expected a positive integer number of mesh intervals, got {describe(intervals)}")
     scheme = m.get("scheme", "hermite_simpson")
     if scheme not in SCHEMES:
-        r.fail("mesh.scheme", f"unknown scheme {describe(scheme)}; valid schemes: {', '.join(SCHEMES)}")
+        r.fail("mesh.scheme", f"unknown scheme {scheme!r}; valid schemes: {', '.join(SCHEMES)}")
     degree = m.get("degree", 3)
     if isinstance(degree, bool) or not isinstance(degree, int) or not 1 <= degree <= 9:
         r.fail("mesh.degree", f"expected an integer Radau degree in 1..9, got {describe(degree)}")
@@ -264,7 +264,7 @@ def _typed(r: Reader, value: Any, key: str, table: Mapping, what: str) -> tuple[
         import difflib
         near = difflib.get_close_matches(str(t), list(table), n=1)
         hint = f"did you mean '{near[0]}'? " if near else ""
-        r.fail(f"{key}.type", f"unknown {what} type {describe(t)}; {hint}valid types: {', '.join(table)}")
+        r.fail(f"{key}.type", f"unknown {what} type {t!r}; {hint}valid types: {', '.join(table)}")
     return t, value
 
 

@@ -1,0 +1,110 @@
+"""Every shipped problem loads and builds; bad problem input gives one clear error (exit 2)."""
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ocp.errors import InputError
+from ocp.problem.problem import build_problem
+from ocp.problem.spec import load_problem_spec
+
+ROOT = Path(__file__).resolve().parents[2]
+PROBLEMS = sorted(p for p in (ROOT / "problems").rglob("*.yaml") if not p.parent.name.startswith("_"))
+
+
+@pytest.mark.parametrize("path", PROBLEMS, ids=lambda p: str(p.relative_to(ROOT / "problems")))
+def test_problem_loads_and_builds(path):
+    text = path.read_text()
+    assert text.startswith("# Objective:"), "problem files start with the header comment"
+    for word in ("Introduction:", "States:", "Controls:", "Parameters:"):
+        assert f"# {word}" in text
+    nlp = build_problem(load_problem_spec(path)).transcribe()
+    assert nlp.n_variables > 0 and nlp.n_constraints > 0
+
+
+BASE = {"model": str(ROOT / "models/pendulum/model.yaml"),
+        "dynamics": {"actuators": {"theta": {"optimal_force": 10.0}}},
+        "time": {"final": 1.0}, "mesh": {"intervals": 10},
+        "variables": {"/q/theta": {"initial": 0.0, "final": 1.0}},
+        "goals": {"effort": {"type": "effort"}}}
+
+
+def write(tmp_path, **changes):
+    data = {**BASE, **changes}
+    path = tmp_path / "problem.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize("changes, key, message", [
+    ({"goals": {"g": {"type": "efort"}}}, "goals.g.type", "unknown goal type 'efort'; did you mean 'effort'"),
+    ({"goals": {"g": {"type": "nope"}}}, "goals.g.type", "valid types: effort"),
+    ({"variables": {"/q/thta": {"bounds": [0, 1]}}}, "variables./q/thta", "did you mean '/q/theta'"),
+    ({"variables": {"/q/theta": {"bounds": [1, 0]}}}, "variables./q/theta.bounds", "exceeds upper bound"),
+    ({"variables": {"/q/theta": {"bounds": [0, 1], "initial": 2.0}}}, "variables./q/theta",
+     "lies outside its bounds"),
+    ({"mesh": {"intervals": 0}}, "mesh.intervals", "positive integer"),
+    ({"mesh": {"scheme": "euler"}}, "mesh.scheme", "valid schemes"),
+    ({"time": {"final": -1.0}}, "time.final", "must exceed the initial time"),
+    ({"dynamics": {"actuators": {"thet": {"optimal_force": 1.0}}}}, "dynamics.actuators.thet",
+     "did you mean 'theta'"),
+    ({"goals": {"g": {"type": "endpoint", "output": "com_positon[1]"}}}, "goals.g.output",
+     "did you mean 'com_position'"),
+    ({"solver": {"tolerence": 1e-3}}, "solver.tolerence", "did you mean 'tolerance'"),
+    ({"mesh": {"intervals": 10, "degree": 12}}, "mesh.degree", "1..9"),
+])
+def test_bad_problem_input(tmp_path, changes, key, message):
+    path = write(tmp_path, **changes)
+    with pytest.raises(InputError, match=re.escape(message)) as info:
+        build_problem(load_problem_spec(path))
+    assert str(path) in str(info.value) and key in str(info.value)
+
+
+def sinew(*args):
+    return subprocess.run([sys.executable, "-m", "ocp", *map(str, args)], capture_output=True, text=True, cwd=ROOT)
+
+
+def test_cli_solve_writes_a_run_and_bad_input_leaves_it_untouched(tmp_path):
+    good = write(tmp_path)
+    out = tmp_path / "results"
+    r = sinew("solve", good, "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    runs = list((out / "problem").iterdir())
+    assert len(runs) == 1
+    run = runs[0]
+    for f in ("summary.json", "solution.npz", "solution.sto", "run.yaml", "ipopt.log", "figures/coordinates.png"):
+        assert (run / f).is_file(), f
+    summary = json.loads((run / "summary.json").read_text())
+    for k in ("problem", "status", "ipopt_status", "iterations", "objective", "objective_terms", "wall_time_s",
+              "nlp_build_time_s", "solve_time_s", "n_variables", "n_constraints", "n_intervals", "scheme",
+              "final_time", "metrics"):
+        assert k in summary
+    assert summary["status"] == "success"
+    before = {p: p.stat().st_mtime for p in run.rglob("*")}
+    bad = sinew("solve", good, "--out", out, "--set", "mesh.intervals=-3")
+    assert bad.returncode == 2 and "mesh.intervals" in bad.stderr and "Traceback" not in bad.stderr
+    assert list((out / "problem").iterdir()) == [run]  # no new or partial run directory
+    assert {p: p.stat().st_mtime for p in run.rglob("*")} == before
+    # warm start from the run: primal + dual, converges at once
+    again = sinew("solve", good, "--out", out, "--guess", run, "--quiet")
+    assert again.returncode == 0, again.stderr
+    newest = max((out / "problem").iterdir(), key=lambda p: p.stat().st_mtime)
+    assert json.loads((newest / "summary.json").read_text())["iterations"] <= 5
+    assert sinew("check", good).returncode == 0
+    show = sinew("show", run)
+    assert show.returncode == 0 and "objective" in show.stdout
+
+
+def test_cli_solver_failure_exits_1_and_is_marked_failed(tmp_path):
+    path = write(tmp_path, solver={"max_iterations": 1})
+    out = tmp_path / "results"
+    r = sinew("solve", path, "--out", out, "--quiet")
+    assert r.returncode == 1
+    run = next((out / "problem").iterdir())
+    assert json.loads((run / "summary.json").read_text())["status"] == "failed"
