@@ -101,43 +101,19 @@ def _guess(run, path: str):
 def _table_guess(run, path):
     import numpy as np
 
-    from .io.sto import read_sto
+    from .io.sto import read_sto, variable_columns
     from .trajectory import Trajectory
 
     time, cols, header = read_sto(path)
     lay = run.nlp.layout
-    model = run.problem.model
-    degrees = header.get("inDegrees", "no").lower() == "yes"
-    coords = {c.name: c for c in model.skeleton.spec.coordinates}
-    joint_of = {c.name: j.name for j in model.skeleton.spec.joints for c in j.coordinates}
-
-    def column(name):
-        kind, _, rest = name[1:].partition("/")
-        candidates = [name]
-        if kind in ("q", "qdot") and rest in coords:
-            candidates += [f"/jointset/{joint_of[rest]}/{rest}/{'value' if kind == 'q' else 'speed'}"]
-            if kind == "q":
-                candidates.append(rest)
-        for c in candidates:
-            if c in cols:
-                v = cols[c]
-                if degrees and kind in ("q", "qdot") and coords[rest].motion == "rotational" and c == rest:
-                    v = np.deg2rad(v)
-                return v
-        return None
-
-    matched = 0
-    rows = {}
-    for names in (lay.state_names, lay.control_names, lay.algebraic_names):
-        for n in names:
-            v = column(n)
-            if v is not None:
-                matched += 1
-            rows[n] = v if v is not None else np.zeros_like(time)
-    if not matched:
+    names = [*lay.state_names, *lay.control_names, *lay.algebraic_names]
+    found = variable_columns(names, cols, header, run.problem.model.skeleton.spec)
+    if not found:
         raise InputError(str(path), "no table column matches a variable of the problem (expected sinew names, "
                                     "OpenSim state paths or coordinate names)")
-    stack = lambda names: np.array([rows[n] for n in names]).reshape(len(names), len(time))  # noqa: E731
+
+    def stack(group):
+        return np.array([found.get(n, np.zeros_like(time)) for n in group]).reshape(len(group), len(time))
     return Trajectory(time, lay.state_names, stack(lay.state_names), lay.control_names, stack(lay.control_names),
                       lay.algebraic_names, stack(lay.algebraic_names))
 

@@ -4,7 +4,10 @@ Decision vector ``w`` (scaled: physical value = scale × w entry), in this order
 
 1. states ``X`` (n_states × n_points, column-major: one grid point after another),
 2. controls ``U`` (n_controls × n_u_points), 3. algebraics ``Z`` (n_algebraics × n_u_points),
-4. the final time (if free).
+4. the final time (if free), 5. optimised (design) parameters.
+
+NLP parameters ``p`` (``p_names``) are CasADi parameters: their values are passed at each
+solve, so changing them needs no rebuild.
 
 ``n_points = 1 + n_intervals × points_per_interval``; ``n_u_points = n_points`` except for
 Radau, whose first grid point has no controls/algebraics of its own (``n_points − 1``).
@@ -32,6 +35,8 @@ class VarLayout:
     tf_index: int | None
     n_w: int
     scale: np.ndarray  # (n_w,)
+    design_names: tuple[str, ...] = ()  # optimised time-invariant parameters, after tf
+    param_offset: int = 0
 
     @property
     def x_slice(self) -> slice:
@@ -56,9 +61,11 @@ class VarLayout:
             "Z": v[self.z_slice].reshape(self.n_u_points, -1).T if self.algebraic_names else np.zeros((0, self.n_u_points)),
         }
         out["tf"] = float(v[self.tf_index]) if self.tf_index is not None else None
+        out["design"] = dict(zip(self.design_names, v[self.param_offset:self.param_offset + len(self.design_names)]))
         return out
 
-    def pack(self, X: np.ndarray, U: np.ndarray, Z: np.ndarray, tf: float | None) -> np.ndarray:
+    def pack(self, X: np.ndarray, U: np.ndarray, Z: np.ndarray, tf: float | None,
+             design: dict[str, float] | None = None) -> np.ndarray:
         """Scaled decision vector from physical values (inverse of :meth:`unpack`)."""
         v = np.zeros(self.n_w)
         v[self.x_slice] = np.asarray(X, float).T.ravel()
@@ -68,6 +75,8 @@ class VarLayout:
             v[self.z_slice] = np.asarray(Z, float).T.ravel()
         if self.tf_index is not None:
             v[self.tf_index] = tf
+        for k, name in enumerate(self.design_names):
+            v[self.param_offset + k] = (design or {}).get(name, 0.0)
         return v / self.scale
 
 
@@ -76,6 +85,9 @@ class NLP:
     """Ipopt's problem: ``min f(w) s.t. lbw ≤ w ≤ ubw, lbg ≤ g(w) ≤ ubg`` plus metadata."""
 
     w: ca.MX
+    p: ca.MX              # NLP parameters (values given at solve time)
+    p_names: tuple[str, ...]
+    p_default: np.ndarray
     f: ca.MX
     g: ca.MX
     lbw: np.ndarray
@@ -85,7 +97,7 @@ class NLP:
     layout: VarLayout
     g_labels: tuple[str, ...]
     time: ca.Function             # tf -> grid times (n_points)
-    objective_terms: ca.Function  # w -> {goal name: weighted value}
+    objective_terms: ca.Function  # (w, p) -> weighted goal values
     goal_names: tuple[str, ...]
     build_time_s: float = 0.0
     extras: dict = field(default_factory=dict)

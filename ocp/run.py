@@ -38,15 +38,36 @@ class Run:
         kind = self.problem.spec.guess.get("type", "linear")
         return guesses.from_bounds(self.problem, self.nlp, linear=(kind == "linear"))
 
-    def solve(self, guess: Trajectory | None = None, warm: Solution | None = None) -> Solution:
+    def parameter_vector(self, values: dict[str, float] | None = None) -> np.ndarray:
+        """NLP parameter values: the problem's, with `values` {name: value} overriding."""
+        p = np.array(self.nlp.p_default, dtype=float)
+        for name, value in (values or {}).items():
+            if name not in self.nlp.p_names:
+                raise KeyError(f"'{name}' is not an NLP parameter of this problem; parameters: {list(self.nlp.p_names)}")
+            p[self.nlp.p_names.index(name)] = value
+        return p
+
+    def solve(self, guess: Trajectory | None = None, warm: Solution | None = None,
+              parameters: dict[str, float] | None = None) -> Solution:
         """Solve from a guess trajectory (default: the problem's), or warm-start from a solution
-        of the same NLP (primal and dual)."""
+        of the same NLP (primal and dual). `parameters` sets NLP parameter values (no rebuild)."""
+        p = self.parameter_vector(parameters)
         if warm is not None and warm.w is not None:
-            result = self.solver.solve(warm.w, warm.lam_w, warm.lam_g)
+            result = self.solver.solve(warm.w, warm.lam_w, warm.lam_g, p=p)
         else:
             w0 = guesses.to_w(guess if guess is not None else self.default_guess(), self.nlp)
-            result = self.solver.solve(w0)
+            if self.nlp.layout.design_names:
+                w0 = self._with_design_guess(w0)
+            result = self.solver.solve(w0, p=p)
         return self.solution(result)
+
+    def _with_design_guess(self, w0: np.ndarray) -> np.ndarray:
+        lay = self.nlp.layout
+        for k, name in enumerate(lay.design_names):
+            par = next(p for p in self.problem.model.parameters if p.name == name)
+            value = par.guess if par.guess is not None else 0.5 * (par.bounds[0] + par.bounds[1])
+            w0[lay.param_offset + k] = value / lay.scale[lay.param_offset + k]
+        return w0
 
     def solution(self, result) -> Solution:
         nlp, lay = self.nlp, self.nlp.layout
@@ -55,13 +76,15 @@ class Run:
         U, Z = v["U"], v["Z"]
         if lay.n_u_points < lay.n_points:  # Radau: repeat the first collocation point at t0
             U, Z = np.hstack([U[:, :1], U]), np.hstack([Z[:, :1], Z])
-        terms = np.array(nlp.objective_terms(result.w)).ravel()
+        terms = np.array(nlp.objective_terms(result.w, result.p)).ravel()
         return Solution(time=np.asarray(nlp.time(tf)).ravel(), state_names=lay.state_names, states=v["X"],
                         control_names=lay.control_names, controls=U, algebraic_names=lay.algebraic_names,
                         algebraics=Z, success=result.success, status=result.status, iterations=result.iterations,
                         objective=result.objective, objective_terms=dict(zip(nlp.goal_names, terms.tolist())),
                         solve_time_s=result.solve_time_s, lam_w=result.lam_w, lam_g=result.lam_g, w=result.w,
-                        sealed=not result.success)
+                        sealed=not result.success,
+                        parameters={**dict(zip(nlp.p_names, result.p.tolist())),
+                                    **{k: float(x) for k, x in v["design"].items()}})
 
 
 def summary(run: Run, sol: Solution, wall_time_s: float) -> dict:

@@ -79,6 +79,7 @@ class SolverResult:
     iterations: int
     solve_time_s: float
     stats: dict = field(default_factory=dict)
+    p: np.ndarray | None = None
 
 
 class Solver:
@@ -92,7 +93,7 @@ class Solver:
 
     def _solver(self, warm: bool) -> ca.Function:
         if warm not in self._solvers:
-            prob = {"x": self.nlp.w, "f": self.nlp.f, "g": self.nlp.g}
+            prob = {"x": self.nlp.w, "p": self.nlp.p, "f": self.nlp.f, "g": self.nlp.g}
             opts = {"ipopt": self.settings.ipopt_options(warm), "expand": self.settings.expand,
                     "print_time": False, "error_on_fail": False}
             if self.progress is not None:
@@ -100,17 +101,19 @@ class Solver:
             self._solvers[warm] = ca.nlpsol("solver", "ipopt", prob, opts)
         return self._solvers[warm]
 
-    def solve(self, w0, lam_w0=None, lam_g0=None) -> SolverResult:
-        """Solve from the scaled guess ``w0``; with multipliers given, an Ipopt warm start."""
+    def solve(self, w0, lam_w0=None, lam_g0=None, p=None) -> SolverResult:
+        """Solve from the scaled guess ``w0``; with multipliers given, an Ipopt warm start.
+        ``p``: NLP parameter values (default: the problem's)."""
         warm = lam_w0 is not None and lam_g0 is not None
         nlp = self.nlp
         args = {"x0": np.clip(np.asarray(w0, float), nlp.lbw, nlp.ubw), "lbx": nlp.lbw, "ubx": nlp.ubw,
-                "lbg": nlp.lbg, "ubg": nlp.ubg}
+                "lbg": nlp.lbg, "ubg": nlp.ubg, "p": nlp.p_default if p is None else np.asarray(p, float)}
         if warm:
             args.update(lam_x0=lam_w0, lam_g0=lam_g0)
         solver = self._solver(warm)
         if self.progress is not None:
             self.progress.reset()
+            self.progress.p_value = args["p"]
         t = time.perf_counter()
         sol = solver(**args)
         elapsed = time.perf_counter() - t
@@ -119,7 +122,7 @@ class Solver:
             w=np.array(sol["x"]).ravel(), lam_w=np.array(sol["lam_x"]).ravel(), lam_g=np.array(sol["lam_g"]).ravel(),
             objective=float(sol["f"]), success=bool(stats.get("success", False)),
             status=str(stats.get("return_status", "unknown")), iterations=int(stats.get("iter_count", -1)),
-            solve_time_s=elapsed, stats={k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))})
+            solve_time_s=elapsed, p=np.asarray(args["p"], float), stats={k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))})
 
 
 class ProgressPrinter(ca.Callback):
@@ -135,7 +138,8 @@ class ProgressPrinter(ca.Callback):
         self.n_w, self.n_g = nlp.n_variables, nlp.n_constraints
         lam_g = ca.MX.sym("lam_g", self.n_g)
         lag = nlp.f + ca.dot(lam_g, nlp.g)
-        self._grad = ca.Function("grad_lagrangian", [nlp.w, lam_g], [ca.gradient(lag, nlp.w)]).expand()
+        self._grad = ca.Function("grad_lagrangian", [nlp.w, nlp.p, lam_g], [ca.gradient(lag, nlp.w)]).expand()
+        self.p_value = nlp.p_default
         self.iteration = 0
         self.start = time.perf_counter()
         self.construct("progress", {})
@@ -167,10 +171,11 @@ class ProgressPrinter(ca.Callback):
 
     def eval(self, arg):
         x, f, g, lam_x, lam_g = (np.array(arg[i]).ravel() for i in range(5))
+        p = self.p_value
         nlp = self.nlp
         inf_pr = max(np.max(np.maximum(nlp.lbg - g, g - nlp.ubg), initial=0.0),
                      np.max(np.maximum(nlp.lbw - x, x - nlp.ubw), initial=0.0))
-        inf_du = float(np.max(np.abs(np.array(self._grad(x, lam_g)).ravel() + lam_x), initial=0.0))
+        inf_du = float(np.max(np.abs(np.array(self._grad(x, p, lam_g)).ravel() + lam_x), initial=0.0))
         if self.iteration % 20 == 0:
             print(f"{'iter':>5} {'objective':>14} {'inf_pr':>9} {'inf_du':>9} {'time_s':>8}", file=self.stream)
         print(f"{self.iteration:5d} {float(f[0]):14.7e} {inf_pr:9.2e} {inf_du:9.2e} "

@@ -73,6 +73,7 @@ class Solution(Trajectory):
     lam_g: np.ndarray | None = None
     w: np.ndarray | None = None
     sealed: bool = False
+    parameters: dict[str, float] = field(default_factory=dict)
 
     def __repr__(self) -> str:
         return (f"Solution(success={self.success}, status={self.status!r}, iterations={self.iterations}, "

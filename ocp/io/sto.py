@@ -46,3 +46,27 @@ def read_sto(path: str | Path) -> tuple[np.ndarray, dict[str, np.ndarray], dict[
     if data.ndim != 2 or data.shape[1] != len(labels):
         raise InputError(str(path), f"table rows do not have {len(labels)} columns")
     return data[:, 0], {k.strip(): data[:, i] for i, k in enumerate(labels) if i}, header
+
+
+def variable_columns(names, columns: dict[str, np.ndarray], header: dict[str, str], model_spec) -> dict[str, np.ndarray]:
+    """Table columns for sinew variables, matched by sinew name (``/q/knee``), OpenSim state path
+    (``/jointset/knee/knee_angle/value`` and ``.../speed``) or plain coordinate name (values
+    only; converted from degrees for rotational coordinates when ``inDegrees=yes``)."""
+    coords = {c.name: c for c in model_spec.coordinates}
+    joint_of = {c.name: j.name for j in model_spec.joints for c in j.coordinates}
+    degrees = header.get("inDegrees", "no").strip().lower() == "yes"
+    out = {}
+    for name in names:
+        kind, _, rest = name[1:].partition("/")
+        if name in columns:
+            out[name] = columns[name]
+            continue
+        if kind not in ("q", "qdot") or rest not in coords:
+            continue
+        path = f"/jointset/{joint_of[rest]}/{rest}/{'value' if kind == 'q' else 'speed'}"
+        if path in columns:
+            out[name] = columns[path]
+        elif kind == "q" and rest in columns:
+            v = columns[rest]
+            out[name] = np.deg2rad(v) if degrees and coords[rest].motion == "rotational" else v
+    return out

@@ -45,7 +45,8 @@ class TorqueDriven:
         File/key prefix for error messages.
     """
 
-    def __init__(self, skeleton: Skeleton, actuators, mode: str = "implicit", contact: bool = True, where: str = ""):
+    def __init__(self, skeleton: Skeleton, actuators, mode: str = "implicit", contact: bool = True, where: str = "",
+                 passive=(), parameters=()):
         self.skeleton = sk = skeleton
         self.mode = mode
         self.actuators: list[tuple[str, ActuatorSpec]] = []
@@ -61,7 +62,28 @@ class TorqueDriven:
         self.state_names = [f"/q/{c}" for c in coords] + [f"/qdot/{c}" for c in coords]
         self.control_names = [f"/control/{c}" for c, _ in self.actuators]
         self.algebraic_names = [f"/qddot/{c}" for c in coords] if mode == "implicit" else []
-        self.parameter_names: list[str] = []
+        self.passive = []
+        for ps in passive:
+            if ps.coordinate not in sk.coordinate_names:
+                near = difflib.get_close_matches(ps.coordinate, sk.coordinate_names, n=1)
+                raise InputError(f"{where}dynamics.passive.{ps.coordinate}", "unknown coordinate" + (
+                    f"; did you mean '{near[0]}'?" if near else ""))
+            self.passive.append(ps)
+        targets = self.parameter_targets()
+        self.parameters = list(parameters)
+        for par in self.parameters:
+            if par.target not in targets:
+                near = difflib.get_close_matches(par.target, targets, n=1)
+                raise InputError(f"{par.where}.target", f"unknown parameter target '{par.target}'" + (
+                    f"; did you mean '{near[0]}'?" if near else f"; targets: {', '.join(targets) or 'none'}"))
+        self.parameter_names = [f"/parameter/{par.name}" for par in self.parameters]
+
+    def parameter_targets(self) -> list[str]:
+        """Quantities that may be parameters: actuator optimal forces and passive coefficients."""
+        out = [f"actuator/{c}/optimal_force" for c, _ in self.actuators]
+        for ps in self.passive:
+            out += [f"passive/{ps.coordinate}/{k}" for k in ("stiffness", "damping", "rest")]
+        return out
 
     # ------------------------------------------------------------------ bounds
     def default_bounds(self, name: str) -> tuple[float, float]:
@@ -81,11 +103,18 @@ class TorqueDriven:
         x = ca.SX.sym("x", 2 * n)
         z = ca.SX.sym("z", len(self.algebraic_names))
         u = ca.SX.sym("u", len(self.control_names))
-        p = ca.SX.sym("p", 0)
+        p = ca.SX.sym("p", len(self.parameters))
         q, v = x[:n], x[n:]
+        by_target = {par.target: p[i] for i, par in enumerate(self.parameters)}
+        names = self.skeleton.coordinate_names
         tau = ca.SX.zeros(n)
         for k, (c, act) in enumerate(self.actuators):
-            tau[self.skeleton.coordinate_names.index(c)] += act.optimal_force * u[k]
+            tau[names.index(c)] += by_target.get(f"actuator/{c}/optimal_force", act.optimal_force) * u[k]
+        for ps in self.passive:
+            i = names.index(ps.coordinate)
+            k_, d_, r_ = (by_target.get(f"passive/{ps.coordinate}/{a}", getattr(ps, a))
+                          for a in ("stiffness", "damping", "rest"))
+            tau[i] += -k_ * (q[i] - r_) - d_ * v[i]
         W = self._contact(q, v)[2] if self.has_contact else ca.SX.zeros(6, len(self.skeleton.body_names))
         if self.mode == "implicit":
             a = z
@@ -123,7 +152,7 @@ class TorqueDriven:
 
         Names: ``com_position`` / ``com_velocity`` (3, m, m/s), ``<frame>/position`` and
         ``<frame>/velocity`` (3; frames are bodies, points, contact spheres),
-        ``generalized_force`` (n_q, applied actuator forces, N m or N),
+        ``generalized_force`` (n_q, applied actuator and passive forces, N m or N),
         ``acceleration`` (n_q), ``contact/<sphere>/force`` (3, N, on the sphere, ground),
         ``contact_force`` (3, N, sum over spheres); also any variable name (``/q/hip``).
         """
@@ -144,11 +173,12 @@ class TorqueDriven:
         names += [f"{f}/position" for f in frames] + [f"{f}/velocity" for f in frames]
         if self.has_contact:
             names += ["contact_force"] + [f"contact/{s.name}/force" for s in self.skeleton.spec.contact_spheres]
-        return names + self.state_names + self.control_names + self.algebraic_names
+        return names + self.state_names + self.control_names + self.algebraic_names + self.parameter_names
 
     def _output_expr(self, base: str):
         s, sk = self._symbols, self.skeleton
-        for names, vec in ((self.state_names, s["x"]), (self.control_names, s["u"]), (self.algebraic_names, s["z"])):
+        for names, vec in ((self.state_names, s["x"]), (self.control_names, s["u"]), (self.algebraic_names, s["z"]),
+                           (self.parameter_names, s["p"])):
             if base in names:
                 return vec[names.index(base)]
         if base in ("com_position", "com_velocity"):

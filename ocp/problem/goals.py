@@ -34,6 +34,9 @@ class Goal:
     endpoint: Callable | None = None      # (point0, pointf, t0, tf) -> scalar; point = output evaluator
     mode: str = "cost"
     bounds: tuple[float, float] | None = None
+    #: per-point data for the integrand: times (s, n_points) -> (n_data × n_points); the
+    #: integrand then takes it as a fifth input (x, z, u, p, data)
+    reference: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -54,7 +57,7 @@ def _output(model, name: str, where: str) -> ca.Function:
         raise InputError(f"{where}.output", str(exc).strip("'\"")) from None
 
 
-def make_goal(spec: GoalSpec, model) -> Goal:
+def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = True) -> Goal:
     p, w = spec.params, spec.where
     mode = p.get("mode", "cost")
     if mode not in ("cost", "constraint"):
@@ -101,7 +104,66 @@ def make_goal(spec: GoalSpec, model) -> Goal:
                                                      ("u", len(model.control_names)), ("p", len(model.parameter_names))))
         val = ca.sum1(out(x, z, u, pp) ** exponent)
         return Goal(spec.name, spec.weight, w, integrand=ca.Function(f"integral_{spec.name}", [x, z, u, pp], [val]))
+    if spec.type == "state_tracking":
+        return _state_tracking(spec, model, base_dir, fixed_time)
     raise InputError(f"{w}.type", f"goal type {spec.type!r} is not implemented yet")
+
+
+def _state_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) -> Goal:
+    from pathlib import Path
+
+    import numpy as np
+    from scipy.interpolate import CubicSpline
+
+    from ..io.sto import read_sto, variable_columns
+
+    p, w = spec.params, spec.where
+    if not fixed_time:
+        raise InputError(f"{w}", "state tracking needs a fixed final time (time.final a number)")
+    path = Path(p["file"]) if Path(p["file"]).is_absolute() else Path(base_dir) / p["file"]
+    try:
+        time, cols, header = read_sto(path)
+    except InputError as exc:
+        raise InputError(f"{w}.file", f"{exc}") from None
+    found = variable_columns(model.state_names, cols, header, model.skeleton.spec)
+    weights = p.get("weights")
+    if weights is not None and not isinstance(weights, dict):
+        raise InputError(f"{w}.weights", "expected a mapping {variable regex: weight}")
+    tracked, wts = [], []
+    for name in model.state_names:
+        if name not in found:
+            continue
+        weight = 1.0
+        if weights is not None:
+            hits = [float(v) for k, v in weights.items() if re.fullmatch(k, name)]
+            weight = hits[-1] if hits else 0.0
+        if weight:
+            tracked.append(name)
+            wts.append(weight)
+    if not tracked:
+        raise InputError(f"{w}.file", f"no column of {path} matches a state of the problem (expected sinew names, "
+                                      "OpenSim state paths or coordinate names)")
+    data = np.array([found[n] for n in tracked])
+    if "lowpass_hz" in p:
+        from scipy.signal import butter, filtfilt
+
+        fs = 1.0 / np.mean(np.diff(time))
+        b, a = butter(4, float(p["lowpass_hz"]) / (0.5 * fs))
+        data = filtfilt(b, a, data, axis=1)
+    spline = CubicSpline(time, data, axis=1)
+    idx = [model.state_names.index(n) for n in tracked]
+    x, z, u, pp = (ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
+                                                 ("u", len(model.control_names)), ("p", len(model.parameter_names))))
+    r = ca.SX.sym("r", len(tracked))
+    err = ca.vertcat(*[x[i] for i in idx]) - r
+    f = ca.Function(f"tracking_{spec.name}", [x, z, u, pp, r], [ca.dot(ca.DM(wts), err ** 2)])
+
+    def reference(times):
+        if times[0] < time[0] - 1e-9 or times[-1] > time[-1] + 1e-9:
+            raise InputError(f"{w}.file", f"the table covers [{time[0]}, {time[-1]}] s, the problem "
+                                          f"[{times[0]}, {times[-1]}] s")
+        return spline(times)
+    return Goal(spec.name, spec.weight, w, integrand=f, reference=reference)
 
 
 def make_constraint(spec: ConstraintSpec, model) -> Constraint:

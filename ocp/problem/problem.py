@@ -56,9 +56,13 @@ def build_problem(spec: ProblemSpec) -> Problem:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # .osim parts not used by torque-driven problems
         model_spec = load_model(spec.model)
-    model = TorqueDriven(Skeleton(model_spec), spec.actuators, spec.mode, spec.contact, where=f"{spec.file}: ")
+    model = TorqueDriven(Skeleton(model_spec), spec.actuators, spec.mode, spec.contact, where=f"{spec.file}: ",
+                         passive=spec.passive, parameters=spec.parameters)
     infos = variable_infos(spec, model)
-    goals = tuple(make_goal(g, model) for g in spec.goals)
+    from pathlib import Path
+
+    base = str(Path(spec.file).parent)
+    goals = tuple(make_goal(g, model, base, not spec.free_final_time) for g in spec.goals)
     constraints = tuple(make_constraint(c, model) for c in spec.constraints)
     return Problem(spec, model, infos, goals, constraints)
 

@@ -26,6 +26,7 @@ GOAL_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "final_time": ((), ()),
     "endpoint": (("output", "at", "sense"), ("output",)),
     "integral": (("output", "exponent"), ("output",)),
+    "state_tracking": (("file", "weights", "lowpass_hz"), ("file",)),
 }
 #: constraint type → (allowed keys, required keys)
 CONSTRAINT_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -33,7 +34,7 @@ CONSTRAINT_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "endpoint": (("output", "at", "bounds"), ("output", "at", "bounds")),
 }
 TOP_KEYS = ("name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
-            "solver", "guess")
+            "solver", "guess", "parameters")
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,33 @@ class ActuatorSpec:
     coordinate: str
     optimal_force: float
     bounds: tuple[float, float] = (-1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class PassiveSpec:
+    """Passive joint element: generalized force −stiffness·(q − rest) − damping·qdot."""
+
+    coordinate: str
+    stiffness: float = 0.0  # N m/rad or N/m
+    damping: float = 0.0    # N m s/rad or N s/m
+    rest: float = 0.0       # rad or m
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """A model/problem quantity made an NLP parameter (``value``: set at solve time, no rebuild)
+    or a time-invariant design variable (``bounds`` and ``guess``: optimised)."""
+
+    name: str
+    target: str  # e.g. "passive/theta/damping", "actuator/theta/optimal_force"
+    value: float | None = None
+    bounds: tuple[float, float] | None = None
+    guess: float | None = None
+    where: str = ""
+
+    @property
+    def optimized(self) -> bool:
+        return self.bounds is not None
 
 
 @dataclass(frozen=True)
@@ -112,6 +140,8 @@ class ProblemSpec:
     solver: SolverSpec
     guess: dict[str, Any] = field(default_factory=dict)
     contact: bool = True
+    passive: tuple[PassiveSpec, ...] = ()
+    parameters: tuple[ParameterSpec, ...] = ()
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
 
     @property
@@ -170,7 +200,7 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
     model = r.name(data["model"], "model")
     if not Path(model).is_absolute() and (Path(file).parent / model).exists():
         model = str(Path(file).parent / model)
-    dyn = r.mapping(data.get("dynamics", {}) or {}, "dynamics", ("mode", "actuators", "contact"))
+    dyn = r.mapping(data.get("dynamics", {}) or {}, "dynamics", ("mode", "actuators", "contact", "passive"))
     mode = dyn.get("mode", "implicit")
     if mode not in MODES:
         r.fail("dynamics.mode", f"expected one of {', '.join(MODES)}, got {describe(mode)}")
@@ -187,6 +217,27 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
         actuators.append(ActuatorSpec(coord, r.number(a["optimal_force"], f"{key}.optimal_force", "N m or N",
                                                       positive=True), lo_hi))
     contact = r.boolean(dyn.get("contact", True), "dynamics.contact")
+    passive = []
+    for coord, ps in _named(r, dyn.get("passive", {}) or {}, "dynamics.passive").items():
+        key = f"dynamics.passive.{coord}"
+        ps = r.mapping(ps, key, ("stiffness", "damping", "rest"))
+        passive.append(PassiveSpec(coord, r.number(ps.get("stiffness", 0.0), f"{key}.stiffness", "N m/rad", minimum=0.0),
+                                   r.number(ps.get("damping", 0.0), f"{key}.damping", "N m s/rad", minimum=0.0),
+                                   r.number(ps.get("rest", 0.0), f"{key}.rest", "rad or m")))
+    parameters = []
+    for pname, ps in _named(r, data.get("parameters", {}) or {}, "parameters").items():
+        key = f"parameters.{pname}"
+        ps = r.mapping(ps, key, ("target", "value", "bounds", "guess"), required=("target",))
+        if ("value" in ps) == ("bounds" in ps):
+            r.fail(key, "give either value (an NLP parameter, set at solve time) or bounds (+ guess, an "
+                        "optimised design variable)")
+        bounds = _interval(r, ps["bounds"], f"{key}.bounds", "SI units") if "bounds" in ps else None
+        guess = r.number(ps["guess"], f"{key}.guess", "SI units") if "guess" in ps else None
+        if bounds is not None and guess is not None and not bounds[0] <= guess <= bounds[1]:
+            r.fail(f"{key}.guess", f"guess {guess} lies outside the bounds {list(bounds)}")
+        parameters.append(ParameterSpec(r.name(pname, key), r.name(ps["target"], f"{key}.target"),
+                                        r.number(ps["value"], f"{key}.value", "SI units") if "value" in ps else None,
+                                        bounds, guess, r.where(key)))
     t = r.mapping(data["time"], "time", ("initial", "final"), required=("final",))
     t0 = r.number(t.get("initial", 0.0), "time.initial", "s")
     tf = _interval(r, t["final"], "time.final", "s")
@@ -213,7 +264,7 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
     return ProblemSpec(name=name, file=file, model=model, mode=mode, actuators=tuple(actuators), initial_time=t0,
                        final_time=tf, mesh=MeshSpec(intervals, scheme, degree), variables=variables, goals=goals,
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
-                       resolved=copy.deepcopy(dict(data)))
+                       resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters))
 
 
 def _interval(r: Reader, value: Any, key: str, unit: str) -> tuple[float, float]:

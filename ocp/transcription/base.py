@@ -55,7 +55,10 @@ class Transcription:
         npts = self.n_points
         nup = npts if sch.initial_point_controls else npts - 1
         free_tf = spec.free_final_time
-        n_w = nx * npts + (nu + nz) * nup + (1 if free_tf else 0)
+        params = list(getattr(model, "parameters", []))
+        design = [i for i, par in enumerate(params) if par.optimized]
+        fixed = [i for i, par in enumerate(params) if not par.optimized]
+        n_w = nx * npts + (nu + nz) * nup + (1 if free_tf else 0) + len(design)
         infos = pb.infos
 
         def column(names, attr):
@@ -64,9 +67,13 @@ class Transcription:
         sx, su, sz = column(model.state_names, "scale"), column(model.control_names, "scale"), \
             column(model.algebraic_names, "scale")
         tf_scale = max(abs(spec.final_time[1]), 1e-3) if free_tf else 1.0
-        scale = np.concatenate([np.tile(sx, npts), np.tile(su, nup), np.tile(sz, nup), [tf_scale] * free_tf])
+        p_scale = [max(abs(params[i].bounds[0]), abs(params[i].bounds[1]), 1e-12)
+                   if np.all(np.isfinite(params[i].bounds)) else 1.0 for i in design]
+        scale = np.concatenate([np.tile(sx, npts), np.tile(su, nup), np.tile(sz, nup), [tf_scale] * free_tf, p_scale])
+        n_base = nx * npts + (nu + nz) * nup
         layout = VarLayout(tuple(model.state_names), tuple(model.control_names), tuple(model.algebraic_names),
-                           npts, nup, n_w - 1 if free_tf else None, n_w, scale)
+                           npts, nup, n_base if free_tf else None, n_w, scale,
+                           tuple(params[i].name for i in design), n_base + free_tf)
 
         w = ca.MX.sym("w", n_w)
         ws = w * ca.DM(scale)  # physical values
@@ -79,7 +86,12 @@ class Transcription:
         t0 = spec.initial_time
         tf = ws[layout.tf_index] if free_tf else spec.final_time[0]
         duration = tf - t0
-        P = ca.MX(0, 1)
+        p_nlp = ca.MX.sym("p", len(fixed))
+        P = ca.MX.zeros(len(params), 1)
+        for k, i in enumerate(design):
+            P[i] = ws[layout.param_offset + k]
+        for k, i in enumerate(fixed):
+            P[i] = p_nlp[k]
 
         # bounds on w (physical, then scaled)
         lb, ub = np.zeros(n_w), np.zeros(n_w)
@@ -97,7 +109,9 @@ class Transcription:
                         lo[i, col], hi[i, col] = b
             lb[sl], ub[sl] = lo.T.ravel(), hi.T.ravel()
         if free_tf:
-            lb[-1], ub[-1] = spec.final_time
+            lb[layout.tf_index], ub[layout.tf_index] = spec.final_time
+        for k, i in enumerate(design):
+            lb[layout.param_offset + k], ub[layout.param_offset + k] = params[i].bounds
         lb, ub = lb / scale, ub / scale
 
         g, lbg, ubg, labels = [], [], [], []
@@ -155,7 +169,10 @@ class Transcription:
         for goal in pb.goals:
             value = 0
             if goal.integrand is not None:
-                G = goal.integrand.map(npts, "thread", self.n_threads)(X, Z, U, Pm)
+                args = [X, Z, U, Pm]
+                if goal.reference is not None:  # fixed final time: grid times are numbers
+                    args.append(ca.DM(goal.reference(t0 + (spec.final_time[0] - t0) * self.grid_fractions())))
+                G = goal.integrand.map(npts, "thread", self.n_threads)(*args)
                 value = value + duration * ca.mtimes(G, quad)
             if goal.endpoint is not None:
                 value = value + goal.endpoint(at_point(0), at_point(npts - 1), t0, tf)
@@ -166,8 +183,10 @@ class Transcription:
         f = ca.sum1(ca.vertcat(*[t for _, t in terms])) if terms else ca.MX(0)
         tf_sym = ca.MX.sym("tf")
         times = ca.Function("grid_times", [tf_sym], [t0 + (tf_sym - t0) * ca.DM(self.grid_fractions())])
-        obj_terms = ca.Function("objective_terms", [w], [ca.vertcat(*[t for _, t in terms]) if terms else ca.MX(0, 1)])
-        return NLP(w=w, f=f, g=ca.vertcat(*g) if g else ca.MX(0, 1), lbw=lb, ubw=ub,
+        obj_terms = ca.Function("objective_terms", [w, p_nlp],
+                                [ca.vertcat(*[t for _, t in terms]) if terms else ca.MX(0, 1)])
+        return NLP(w=w, p=p_nlp, p_names=tuple(params[i].name for i in fixed),
+                   p_default=np.array([params[i].value for i in fixed], dtype=float), f=f, g=ca.vertcat(*g) if g else ca.MX(0, 1), lbw=lb, ubw=ub,
                    lbg=np.concatenate(lbg) if lbg else np.zeros(0), ubg=np.concatenate(ubg) if ubg else np.zeros(0),
                    layout=layout, g_labels=tuple(labels), time=times, objective_terms=obj_terms,
                    goal_names=tuple(n for n, _ in terms), build_time_s=time.perf_counter() - t_start,
