@@ -26,8 +26,11 @@ def summary_text(sk: Skeleton) -> str:
     lines = [f"model {spec.name} ({spec.source})",
              f"  total mass {spec.total_mass:.4f} kg, gravity {list(spec.gravity)} m/s^2",
              f"  {sk.n_q} coordinates (rad or m):"]
+    coupled = {cp.dependent: cp.independent for cp in spec.couplers}
     for c in spec.coordinates:
         flags = [f for f, on in (("locked", c.locked), ("clamped", c.clamped)) if on]
+        if c.name in coupled:
+            flags.append(f"coupled to {coupled[c.name]}, not a generalized coordinate")
         unit = "m" if c.motion == "translational" else "rad"
         lines.append(f"    {c.name:<24} range [{c.range[0]:+.4f}, {c.range[1]:+.4f}] {unit:<3} "
                      f"default {c.default:+.4f}" + (f"  ({', '.join(flags)})" if flags else ""))

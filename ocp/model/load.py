@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..yamlio import Reader, describe, read_yaml, unknown_name
-from .spec import (JOINT_COORDINATE_COUNT, JOINT_MOTIONS, BodySpec, ContactSphereSpec,
+from .spec import (JOINT_COORDINATE_COUNT, JOINT_MOTIONS, BodySpec, ContactSphereSpec, CouplerSpec,
                    CoordinateSpec, HalfSpaceSpec, JointSpec, ModelSpec, Offset, PointSpec,
                    TransformSpec)
 
@@ -51,7 +51,7 @@ def load_model_yaml(path: str | Path) -> ModelSpec:
     path = Path(path)
     data = read_yaml(path)
     r = Reader(str(path))
-    data = r.mapping(data, "", ("name", "gravity", "bodies", "joints", "points", "contact"),
+    data = r.mapping(data, "", ("name", "gravity", "bodies", "joints", "points", "contact", "couplers"),
                      required=("bodies", "joints"))
     name = r.name(data.get("name", path.parent.name), "name")
     gravity = r.vector(data.get("gravity", [0.0, -9.80665, 0.0]), "gravity", "m/s^2")
@@ -63,7 +63,8 @@ def load_model_yaml(path: str | Path) -> ModelSpec:
     known = {GROUND, *body_by_name}
     points = _points(r, data.get("points", {}) or {}, known)
     half_spaces, spheres = _contact(r, data.get("contact", {}) or {}, known)
-    spec = ModelSpec(name=name, bodies=tuple(body_by_name[b] for b in order),
+    couplers = _couplers(r, data.get("couplers", {}) or {}, [c.name for j in joints for c in j.coordinates])
+    spec = ModelSpec(name=name, bodies=tuple(body_by_name[b] for b in order), couplers=couplers,
                      joints=tuple(joint_by_child[b] for b in order), points=points,
                      half_spaces=half_spaces, contact_spheres=spheres, gravity=gravity,
                      source=str(path))
@@ -310,6 +311,28 @@ def _contact(r: Reader, data: Any, known: set[str]):
         spheres.append(ContactSphereSpec(r.name(name, key), body, r.vector(s["location"], f"{key}.location", "m"),
                                          hs, params))
     return tuple(half_spaces), tuple(spheres)
+
+
+def _couplers(r: Reader, data: Any, coordinates: list[str]) -> tuple[CouplerSpec, ...]:
+    from .functions import function_from_spec
+
+    if not isinstance(data, Mapping):
+        r.fail("couplers", f"expected a mapping of coupler name to settings, got {describe(data)}")
+    out, dependents = [], set()
+    for name, c in data.items():
+        key = f"couplers.{name}"
+        c = r.mapping(c, key, ("dependent", "independent", "function", "scale"),
+                      required=("dependent", "independent", "function"))
+        dep, ind = r.name(c["dependent"], f"{key}.dependent"), r.name(c["independent"], f"{key}.independent")
+        for k, v in (("dependent", dep), ("independent", ind)):
+            if v not in coordinates:
+                unknown_name(r, f"{key}.{k}", v, "coordinate", coordinates)
+        if dep == ind or ind in dependents or dep in dependents:
+            r.fail(key, "a coordinate can be the dependent of one coupler only, and not independent of another")
+        dependents.add(dep)
+        out.append(CouplerSpec(name, dep, ind, function_from_spec(c["function"], r.where(f"{key}.function")),
+                               r.number(c.get("scale", 1.0), f"{key}.scale", "(-)")))
+    return tuple(out)
 
 
 def check_unique_names(spec: ModelSpec) -> None:

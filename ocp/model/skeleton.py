@@ -79,12 +79,17 @@ class Skeleton:
     Parameters
     ----------
     spec : ModelSpec
-        The model. Coordinates ``q`` are ``spec.coordinates`` in order (rad or m).
+        The model. Coordinates ``q`` are ``spec.coordinates`` in order (rad or m), less the
+        dependent coordinates of couplers (``spec.couplers``), whose motions become functions
+        of their independent coordinates.
     """
 
     def __init__(self, spec: ModelSpec):
         self.spec = spec
-        self.coordinate_names: tuple[str, ...] = tuple(c.name for c in spec.coordinates)
+        dependent = {c.dependent for c in spec.couplers}
+        #: the generalized coordinates: the model's coordinates less those coupled to others
+        self.coordinates = tuple(c for c in spec.coordinates if c.name not in dependent)
+        self.coordinate_names: tuple[str, ...] = tuple(c.name for c in self.coordinates)
         self.body_names: tuple[str, ...] = tuple(b.name for b in spec.bodies)
         self.n_q = len(self.coordinate_names)
         self.pin_model, self._elements, self._body_joint = self._build_pinocchio()
@@ -102,6 +107,7 @@ class Skeleton:
         model = pin.Model()
         model.gravity = pin.Motion(np.array(spec.gravity, dtype=float), np.zeros(3))
         index = {n: i for i, n in enumerate(self.coordinate_names)}
+        couplers = {c.dependent: c for c in spec.couplers}
         attach: dict[str, tuple[int, np.ndarray]] = {GROUND: (0, np.eye(4))}
         elements: list[tuple[int | None, object]] = []  # (coordinate index, function or None=identity)
         bodies = {b.name: b for b in spec.bodies}
@@ -114,7 +120,7 @@ class Skeleton:
                     continue
                 parent_jid = model.addJoint(parent_jid, _joint_model(tr.kind, tr.axis),
                                             pin.SE3(pending), f"{joint.name}/{k}")
-                elements.append((index[tr.coordinate], None if _is_identity(tr.function) else tr.function))
+                elements.append(self._element(tr, index, couplers))
                 pending = np.eye(4)
             pose = pending @ np.linalg.inv(joint.child_frame.matrix())
             body = bodies[joint.child]
@@ -140,6 +146,20 @@ class Skeleton:
             add_frame(s.name, s.body, s.location)
         body_joint = [attach[b][0] for b in self.body_names]
         return model, elements, body_joint
+
+    @staticmethod
+    def _element(tr: TransformSpec, index: dict, couplers: dict):
+        """(coordinate index, function of that coordinate or None for identity) of one motion."""
+        fn = None if _is_identity(tr.function) else tr.function
+        coupler = couplers.get(tr.coordinate)
+        if coupler is None:
+            return index[tr.coordinate], fn
+        inner, scale = coupler.function, coupler.scale
+
+        def composed(x, fn=fn, inner=inner, scale=scale):
+            y = scale * inner(x)
+            return y if fn is None else fn(y)
+        return index[coupler.independent], composed
 
     @staticmethod
     def _motions(joint) -> list[TransformSpec]:
@@ -347,4 +367,4 @@ class Skeleton:
     # ------------------------------------------------------------------ numbers
     @property
     def default_q(self) -> np.ndarray:
-        return np.array([c.default for c in self.spec.coordinates], dtype=float)
+        return np.array([c.default for c in self.coordinates], dtype=float)

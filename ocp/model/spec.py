@@ -156,6 +156,19 @@ class ContactSphereSpec:
 
 
 @dataclass(frozen=True)
+class CouplerSpec:
+    """A dependent coordinate: ``dependent = scale * function(independent)`` (OpenSim's
+    CoordinateCouplerConstraint). The dependent coordinate is then not a generalized
+    coordinate of the skeleton: the motions it drives are functions of the independent one."""
+
+    name: str
+    dependent: str
+    independent: str
+    function: Any
+    scale: float = 1.0
+
+
+@dataclass(frozen=True)
 class ModelSpec:
     """A whole model. Bodies and joints are in tree order (every parent before its children)."""
 
@@ -167,6 +180,10 @@ class ModelSpec:
     contact_spheres: tuple[ContactSphereSpec, ...] = ()
     gravity: tuple[float, float, float] = (0.0, -9.80665, 0.0)
     source: str = ""  # file the model came from, for messages
+    muscles: tuple["MuscleSpec", ...] = ()
+    wrap_objects: tuple["WrapSpec", ...] = ()
+    actuators: tuple["CoordinateActuatorSpec", ...] = ()  # OpenSim CoordinateActuators
+    couplers: tuple["CouplerSpec", ...] = ()  # dependent coordinates (CoordinateCouplerConstraint)
 
     @property
     def coordinates(self) -> tuple[CoordinateSpec, ...]:
@@ -176,3 +193,163 @@ class ModelSpec:
     @property
     def total_mass(self) -> float:
         return float(sum(b.mass for b in self.bodies))
+
+
+# ---------------------------------------------------------------------------------------------
+# Muscles, muscle paths, wrap objects and coordinate actuators
+# ---------------------------------------------------------------------------------------------
+#: Kinds of path points (OpenSim PathPoint, ConditionalPathPoint, MovingPathPoint).
+PATH_POINT_KINDS = ("fixed", "conditional", "moving")
+#: Wrap object types (OpenSim WrapCylinder, WrapSphere, WrapEllipsoid, WrapTorus).
+WRAP_TYPES = ("cylinder", "sphere", "ellipsoid", "torus")
+#: Wrap quadrants as OpenSim spells them canonically ("all" = no restriction).
+WRAP_QUADRANTS = ("all", "x", "-x", "y", "-y", "z", "-z")
+
+
+@dataclass(frozen=True)
+class PathPointSpec:
+    """A point of a muscle path, on `body` (OpenSim ``PathPoint`` and its subclasses).
+
+    kind ``"fixed"``
+        ``location`` (m) in the body frame.
+    kind ``"conditional"``
+        As fixed, but part of the path only while ``coordinate`` is within ``range``
+        (rad or m; OpenSim ``ConditionalPathPoint``, inclusive with a 1e-5 tolerance).
+    kind ``"moving"``
+        Location in the body frame ``frame @ (x(q_x), y(q_y), z(q_z))``: each component is a
+        function (:mod:`ocp.model.functions`) of its own coordinate (``x_coordinate`` …;
+        ``None`` means the function is evaluated at 0, as OpenSim does) and ``frame`` is the
+        pose of the point's parent frame in the body frame (identity unless the point sits on
+        an offset frame). OpenSim's ``MovingPathPoint`` ignores ``location``; it is kept
+        for reference only.
+    """
+
+    name: str
+    body: str
+    location: tuple[float, float, float]
+    kind: str = "fixed"
+    coordinate: str | None = None  # conditional
+    range: tuple[float, float] | None = None  # conditional
+    x_location: Any = None  # moving: ScalarFunction objects
+    y_location: Any = None
+    z_location: Any = None
+    x_coordinate: str | None = None
+    y_coordinate: str | None = None
+    z_coordinate: str | None = None
+    frame: Offset = field(default_factory=Offset)  # moving: parent frame in the body frame
+
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        """Coordinates this point depends on (besides the body's pose)."""
+        names = [self.coordinate] if self.kind == "conditional" else \
+            [self.x_coordinate, self.y_coordinate, self.z_coordinate] if self.kind == "moving" else []
+        return tuple(dict.fromkeys(n for n in names if n))
+
+
+@dataclass(frozen=True)
+class WrapSpec:
+    """A wrap object fixed on `body` (OpenSim ``WrapCylinder``/``WrapSphere``/``WrapEllipsoid``/
+    ``WrapTorus`` in a frame's ``WrapObjectSet``).
+
+    Its frame is ``frame`` (translation (m) and body-fixed X-Y-Z rotation (rad), OpenSim's
+    ``translation`` and ``xyz_body_rotation``, composed with the pose of an offset frame holding
+    the wrap object if any) in the body frame. Dimensions in m: ``radius`` (cylinder, sphere),
+    ``length`` (cylinder, along its z axis), ``dimensions`` (ellipsoid semi-axes along x, y, z),
+    ``inner_radius`` / ``outer_radius`` (torus). ``quadrant`` restricts wrapping to one side
+    (``"x"``, ``"-y"`` …, or ``"all"``).
+    """
+
+    name: str
+    body: str
+    type: str
+    frame: Offset = field(default_factory=Offset)
+    radius: float | None = None
+    length: float | None = None
+    dimensions: tuple[float, float, float] | None = None
+    inner_radius: float | None = None
+    outer_radius: float | None = None
+    quadrant: str = "all"
+    active: bool = True
+
+    @property
+    def translation(self) -> tuple[float, float, float]:
+        return self.frame.translation
+
+    @property
+    def rotation(self) -> tuple[float, float, float]:
+        return self.frame.rotation
+
+
+@dataclass(frozen=True)
+class PathWrapSpec:
+    """A wrap object used by a muscle path (OpenSim ``PathWrap``).
+
+    ``range`` is OpenSim's 1-based ``(start, end)`` pair of path point indices limiting the
+    segments the wrap may apply to, converted to **0-based** indices into the muscle's
+    ``path_points``; ``None`` means the whole path (OpenSim ``-1 -1``). ``method`` is the
+    ellipsoid wrapping method (``"hybrid"``, ``"midpoint"`` or ``"axial"``).
+    """
+
+    wrap_object: str
+    range: tuple[int, int] | None = None
+    method: str = "hybrid"
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class MuscleSpec:
+    """A muscle–tendon unit with its path (De Groote et al. 2016 parameters).
+
+    ``type`` is the OpenSim class the muscle was read from (``DeGrooteFregly2016Muscle``,
+    ``Millard2012EquilibriumMuscle``, ``Thelen2003Muscle``); the parameters are mapped onto
+    those of :class:`ocp.model.muscles.MuscleParameters` (names and units as there; the
+    mapping is in ``docs/muscles.md``). ``path_points`` are in path order; ``wraps`` in the
+    order of the path's wrap set.
+    """
+
+    name: str
+    type: str
+    max_isometric_force: float
+    optimal_fiber_length: float
+    tendon_slack_length: float
+    path_points: tuple[PathPointSpec, ...]
+    wraps: tuple[PathWrapSpec, ...] = ()
+    pennation_angle_at_optimal: float = 0.0
+    max_contraction_velocity: float = 10.0
+    tendon_strain_at_one_norm_force: float = 0.049
+    passive_fiber_strain_at_one_norm_force: float = 0.6
+    active_force_width_scale: float = 1.0
+    fiber_damping: float = 0.0
+    activation_time_constant: float = 0.015
+    deactivation_time_constant: float = 0.060
+    activation_dynamics_smoothing: float = 0.1
+    ignore_passive_fiber_force: bool = False
+    ignore_tendon_compliance: bool = False
+    default_activation: float = 0.5
+    min_control: float = 0.0
+    max_control: float = 1.0
+
+    #: Properties passed on to :class:`ocp.model.muscles.MuscleParameters`.
+    PARAMETER_NAMES = ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length",
+                       "pennation_angle_at_optimal", "max_contraction_velocity",
+                       "tendon_strain_at_one_norm_force", "passive_fiber_strain_at_one_norm_force",
+                       "active_force_width_scale", "fiber_damping", "activation_time_constant",
+                       "deactivation_time_constant", "activation_dynamics_smoothing",
+                       "ignore_passive_fiber_force", "default_activation", "min_control", "max_control")
+
+    def parameter_record(self) -> dict[str, Any]:
+        """``{"name": ..., property: value}`` for ``MuscleParameters.from_records``."""
+        return {"name": self.name, **{k: getattr(self, k) for k in self.PARAMETER_NAMES}}
+
+
+@dataclass(frozen=True)
+class CoordinateActuatorSpec:
+    """An ideal generalized-force actuator on `coordinate` (OpenSim ``CoordinateActuator``):
+    force (N m or N) = ``optimal_force * control``, control in ``[min_control, max_control]``."""
+
+    name: str
+    coordinate: str
+    optimal_force: float = 1.0
+    min_control: float = -np.inf
+    max_control: float = np.inf
+

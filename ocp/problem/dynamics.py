@@ -90,7 +90,7 @@ class TorqueDriven:
         """Model defaults: coordinate ranges for /q, actuator bounds for controls, else unbounded."""
         kind, _, rest = name[1:].partition("/")
         if kind == "q":
-            c = self.skeleton.spec.coordinates[self.skeleton.coordinate_names.index(rest)]
+            c = self.skeleton.coordinates[self.skeleton.coordinate_names.index(rest)]
             return c.range
         if kind == "control":
             return next(a.bounds for c, a in self.actuators if c == rest)

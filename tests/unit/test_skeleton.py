@@ -141,8 +141,8 @@ def test_inverse_dynamics_equals_lagrangian_mechanics(shipped_skeleton):
     el = _lagrangian_residual(sk)
     rng = np.random.default_rng(3)
     for _ in range(N_STATES):
-        lo = np.array([c.range[0] for c in sk.spec.coordinates])
-        hi = np.array([c.range[1] for c in sk.spec.coordinates])
+        lo = np.array([c.range[0] for c in sk.coordinates])
+        hi = np.array([c.range[1] for c in sk.coordinates])
         q = rng.uniform(lo, hi)
         v, a = rng.normal(size=sk.n_q), rng.normal(size=sk.n_q)
         tau_el, M_el = (np.array(x) for x in el(q, v, a))
@@ -201,3 +201,20 @@ def test_functions_are_cached_and_named(shipped_skeleton):
     assert sk.frame_position(sk.body_names[0]) is sk.frame_position(sk.body_names[0])
     with pytest.raises(KeyError, match="unknown body or point"):
         sk.frame_position("no_such_frame")
+
+
+def test_coupler_makes_the_dependent_coordinate_a_function_of_the_independent():
+    """zoo's flap = 0.5 (0.3 a² + 0.8 a + 0.05) of the ankle angle a: not a generalized
+    coordinate, and the flap's rotation relative to the foot is exactly that angle about y."""
+    from conftest import ROOT, skeleton_of
+
+    from ocp.model.spec import axis_rotation
+
+    sk = skeleton_of(ROOT / "tests/data/models/zoo/model.yaml")
+    assert "flap" not in sk.coordinate_names and "ankle" in sk.coordinate_names
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        q = rng.uniform(-1, 1, sk.n_q)
+        a = q[sk.coordinate_names.index("ankle")]
+        R_rel = np.array(sk.frame_rotation("foot")(q)).T @ np.array(sk.frame_rotation("flap")(q))
+        assert np.allclose(R_rel, axis_rotation((0, 1, 0), 0.5 * (0.3 * a**2 + 0.8 * a + 0.05)), atol=1e-13)

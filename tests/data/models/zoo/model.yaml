@@ -11,6 +11,7 @@ bodies:
   cap: {mass: 0.3, com: [0.0, 0.01, 0.0], inertia: [0.0002, 0.0002, 0.0003]}
   shank: {mass: 3.0, com: [0.0, -0.2, 0.0], inertia: [0.04, 0.005, 0.04]}
   foot: {mass: 1.0, com: [0.05, -0.02, 0.0], inertia: [0.001, 0.004, 0.004]}
+  flap: {mass: 0.4, com: [0.03, 0.0, 0.0], inertia: [0.0003, 0.0004, 0.0005]}
 joints:
   ground_base:
     type: free
@@ -64,6 +65,19 @@ joints:
     axis: [0.0, 0.0, 1.0]
     parent_frame: {translation: [0.0, -0.4, 0.0]}
     coordinates: [ankle]
+  flap_hinge:
+    type: revolute
+    parent: foot
+    child: flap
+    axis: [0.0, 1.0, 0.0]
+    parent_frame: {translation: [0.1, 0.0, 0.02]}
+    coordinates: [flap]
 points:
   toe: {body: foot, location: [0.15, -0.05, 0.0]}
   cap_tip: {body: cap, location: [0.0, 0.03, 0.0]}
+couplers:
+  flap_follows_ankle:             # flap = 0.5 * (0.3 ankle^2 + 0.8 ankle + 0.05), not a generalized coordinate
+    dependent: flap
+    independent: ankle
+    function: {type: polynomial, coefficients: [0.3, 0.8, 0.05]}
+    scale: 0.5
