@@ -37,6 +37,8 @@ class Goal:
     #: per-point data for the integrand: times (s, n_points) -> (n_data × n_points); the
     #: integrand then takes it as a fifth input (x, z, u, p, data)
     reference: Callable | None = None
+    #: the whole goal value is divided by this endpoint quantity (e.g. the CoM displacement)
+    divide_by: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,16 @@ def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = Tru
     bounds = tuple(p["bounds"]) if "bounds" in p else None
     if mode == "constraint" and bounds is None:
         raise InputError(f"{w}.bounds", "a goal in constraint mode needs bounds: [lower, upper]")
+    if spec.type == "periodicity":
+        return _periodicity(spec, model)
+    if spec.type == "average_speed":
+        out = _output(model, p["output"], w)
+        target = float(p["target"])
+        b = bounds if bounds is not None else (target, target)
+        mode = p.get("mode", "constraint")
+        return Goal(spec.name, spec.weight, w, mode=mode, bounds=b,
+                    endpoint=lambda p0, pf, t0, tf: (pf(out) - p0(out)) / (tf - t0) - (0 if mode == "constraint"
+                                                                                        else target))
     if spec.type == "effort":
         exponent = p.get("exponent", 2)
         if not isinstance(exponent, (int, float)) or isinstance(exponent, bool) or exponent < 1:
@@ -81,7 +93,11 @@ def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = Tru
         x, z, pp = (ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
                                                   ("p", len(model.parameter_names))))
         f = ca.Function(f"effort_{spec.name}", [x, z, u, pp], [val])
-        return Goal(spec.name, spec.weight, w, integrand=f)
+        divide = None
+        if p.get("divide_by_displacement", False):  # Moco's divide_by_displacement: |Δ CoM|
+            com = model.output("com_position")
+            divide = lambda p0, pf, t0, tf: ca.norm_2(pf(com) - p0(com))  # noqa: E731
+        return Goal(spec.name, spec.weight, w, integrand=f, divide_by=divide)
     if spec.type == "final_time":
         return Goal(spec.name, spec.weight, w, endpoint=lambda p0, pf, t0, tf: tf - t0, mode=mode, bounds=bounds)
     if spec.type == "endpoint":
@@ -164,6 +180,36 @@ def _state_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) -> G
                                           f"[{times[0]}, {times[-1]}] s")
         return spline(times)
     return Goal(spec.name, spec.weight, w, integrand=f, reference=reference)
+
+
+def _periodicity(spec: GoalSpec, model) -> Goal:
+    p, w = spec.params, spec.where
+    names = [*model.state_names, *model.control_names]
+    pairs: list[tuple[str, str, float]] = []  # (final variable, initial variable, sign)
+    for pattern in p.get("same", []) or []:
+        hits = [n for n in names if re.fullmatch(pattern, n)]
+        if not hits:
+            raise InputError(f"{w}.same", f"pattern {pattern!r} matches no state or control")
+        pairs += [(n, n, 1.0) for n in hits]
+    for pattern in p.get("negate", []) or []:
+        hits = [n for n in names if re.fullmatch(pattern, n)]
+        if not hits:
+            raise InputError(f"{w}.negate", f"pattern {pattern!r} matches no state or control")
+        pairs += [(n, n, -1.0) for n in hits]
+    for i, pair in enumerate(p.get("swap", []) or []):
+        if not (isinstance(pair, (list, tuple)) and len(pair) == 2 and all(n in names for n in pair)):
+            raise InputError(f"{w}.swap[{i}]", f"expected a pair of variable names, got {pair!r}")
+        pairs += [(pair[0], pair[1], 1.0), (pair[1], pair[0], 1.0)]
+    if not pairs:
+        raise InputError(w, "a periodicity goal needs same, swap or negate entries")
+    outs = {n: model.output(n) for pair in pairs for n in pair[:2]}
+    mode = p.get("mode", "constraint")
+
+    def residual(p0, pf, t0, tf):
+        r = ca.vertcat(*[pf(outs[a]) - sign * p0(outs[b]) for a, b, sign in pairs])
+        return r if mode == "constraint" else ca.sumsqr(r)
+    return Goal(spec.name, spec.weight, w, endpoint=residual, mode=mode,
+                bounds=tuple(p["bounds"]) if "bounds" in p else (0.0, 0.0))
 
 
 def make_constraint(spec: ConstraintSpec, model) -> Constraint:

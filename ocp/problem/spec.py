@@ -22,11 +22,13 @@ MODES = ("implicit", "explicit")
 
 #: goal type → (allowed keys besides type/weight, required keys)
 GOAL_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "effort": (("exponent", "controls"), ()),
+    "effort": (("exponent", "controls", "divide_by_displacement"), ()),
     "final_time": ((), ()),
     "endpoint": (("output", "at", "sense"), ("output",)),
     "integral": (("output", "exponent"), ("output",)),
     "state_tracking": (("file", "weights", "lowpass_hz"), ("file",)),
+    "periodicity": (("same", "swap", "negate"), ()),
+    "average_speed": (("output", "target"), ("output", "target")),
 }
 #: constraint type → (allowed keys, required keys)
 CONSTRAINT_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {

@@ -176,6 +176,8 @@ class Transcription:
                 value = value + duration * ca.mtimes(G, quad)
             if goal.endpoint is not None:
                 value = value + goal.endpoint(at_point(0), at_point(npts - 1), t0, tf)
+            if goal.divide_by is not None:
+                value = value / goal.divide_by(at_point(0), at_point(npts - 1), t0, tf)
             if goal.mode == "constraint":
                 add(value, goal.bounds[0], goal.bounds[1], lambda r, goal=goal: goal.where)
             else:

@@ -1,0 +1,76 @@
+"""Goals beyond effort: periodicity (same/swap/negate), average speed, effort per displacement."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from ocp.problem.spec import load_problem_spec
+from ocp.run import Run
+
+ROOT = Path(__file__).resolve().parents[2]
+TWO_LINK = {
+    "bodies": {"upper": {"mass": 2.0, "com": [0, -0.2, 0], "inertia": [0.03, 0.002, 0.03]},
+               "lower": {"mass": 1.0, "com": [0, -0.2, 0], "inertia": [0.01, 0.001, 0.01]}},
+    "joints": {"shoulder": {"type": "revolute", "parent": "ground", "child": "upper", "axis": [0, 0, 1],
+                            "coordinates": ["q1"]},
+               "elbow": {"type": "revolute", "parent": "upper", "child": "lower", "axis": [0, 0, 1],
+                         "parent_frame": {"translation": [0, -0.4, 0]}, "coordinates": ["q2"]}}}
+
+
+def solve(tmp_path, data):
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(data))
+    run = Run.build(load_problem_spec(path), print_level=0)
+    return run, run.solve()
+
+
+def test_swap_and_same_periodicity(tmp_path):
+    (tmp_path / "m").mkdir()
+    (tmp_path / "m" / "model.yaml").write_text(yaml.safe_dump(TWO_LINK))
+    run, sol = solve(tmp_path, {
+        "model": str(tmp_path / "m" / "model.yaml"),
+        "dynamics": {"actuators": {".*": {"optimal_force": 20.0}}},
+        "time": {"final": 1.0}, "mesh": {"intervals": 20},
+        "variables": {"/q/q1": {"initial": 0.3}, "/q/q2": {"initial": -0.2}},
+        "goals": {"effort": {"type": "effort"},
+                  "mirror": {"type": "periodicity", "swap": [["/q/q1", "/q/q2"]], "same": ["/qdot/.*"]}},
+        "solver": {"print_level": 0, "tolerance": 1e-9}})
+    assert sol.success
+    q1, q2 = sol.get("/q/q1"), sol.get("/q/q2")
+    assert q1[-1] == pytest.approx(-0.2, abs=1e-8) and q2[-1] == pytest.approx(0.3, abs=1e-8)
+    for n in ("/qdot/q1", "/qdot/q2"):
+        assert sol.get(n)[-1] == pytest.approx(sol.get(n)[0], abs=1e-8)
+    assert set(sol.objective_terms) == {"effort"}  # the constraint-mode goal is not a cost
+
+
+def test_negated_periodicity_and_average_speed(tmp_path):
+    slider = str(ROOT / "tests/data/models/slider/model.yaml")
+    run, sol = solve(tmp_path, {
+        "model": slider, "dynamics": {"actuators": {"x": {"optimal_force": 10.0}}},
+        "time": {"final": 2.0}, "mesh": {"intervals": 20},
+        "variables": {"/q/x": {"initial": -0.5}, "/qdot/x": {"initial": 0.2}},
+        "goals": {"effort": {"type": "effort"},
+                  "speed": {"type": "average_speed", "output": "/q/x", "target": 0.5},
+                  "flip": {"type": "periodicity", "negate": ["/q/x"]}},
+        "solver": {"print_level": 0, "tolerance": 1e-9}})
+    assert sol.success
+    x = sol.get("/q/x")
+    assert (x[-1] - x[0]) / 2.0 == pytest.approx(0.5, abs=1e-8)
+    assert x[-1] == pytest.approx(0.5, abs=1e-8)  # = -x(0)
+
+
+def test_effort_divided_by_displacement(tmp_path):
+    """Slider from 0 to 1.5 m in 1 s at rest at both ends: ∫u² = 12 d² for the double integrator
+    (F = u · 10 N, m = 1 kg → u* = (6 − 12 t) d / 10): divided by d = 1.5 gives 12 d / 100."""
+    slider = str(ROOT / "tests/data/models/slider/model.yaml")
+    run, sol = solve(tmp_path, {
+        "model": slider, "dynamics": {"actuators": {"x": {"optimal_force": 10.0, "bounds": [-5, 5]}}},
+        "time": {"final": 1.0}, "mesh": {"intervals": 20},
+        "variables": {"/q/x": {"initial": 0.0, "final": 1.5}, "/qdot/x": {"initial": 0.0, "final": 0.0}},
+        "goals": {"effort": {"type": "effort", "divide_by_displacement": True}},
+        "solver": {"print_level": 0, "tolerance": 1e-10}})
+    assert sol.success
+    assert sol.objective == pytest.approx(12 * 1.5 / 100, rel=1e-7)
