@@ -150,7 +150,8 @@ class TorqueDriven:
     def output(self, name: str) -> ca.Function:
         """A named output of one grid point, ``name`` or ``name[i]`` for one component.
 
-        Names: ``com_position`` / ``com_velocity`` (3, m, m/s), ``<frame>/position`` and
+        Names: ``com_position`` / ``com_velocity`` (3, m, m/s), ``com_apex_height`` (m, height
+        of the ballistic apex: up-component of the CoM plus (up-speed)²/2g), ``<frame>/position`` and
         ``<frame>/velocity`` (3; frames are bodies, points, contact spheres),
         ``generalized_force`` (n_q, applied actuator and passive forces, N m or N),
         ``acceleration`` (n_q), ``contact/<sphere>/force`` (3, N, on the sphere, ground),
@@ -169,7 +170,7 @@ class TorqueDriven:
 
     def output_names(self) -> list[str]:
         frames = self.skeleton.frame_names
-        names = ["com_position", "com_velocity", "generalized_force", "acceleration"]
+        names = ["com_position", "com_velocity", "com_apex_height", "generalized_force", "acceleration"]
         names += [f"{f}/position" for f in frames] + [f"{f}/velocity" for f in frames]
         if self.has_contact:
             names += ["contact_force"] + [f"contact/{s.name}/force" for s in self.skeleton.spec.contact_spheres]
@@ -183,6 +184,11 @@ class TorqueDriven:
                 return vec[names.index(base)]
         if base in ("com_position", "com_velocity"):
             return sk.center_of_mass(s["q"], s["v"])[0 if base == "com_position" else 1]
+        if base == "com_apex_height":  # ballistic apex: height + (upward speed)²/(2g); assumes upward speed ≥ 0
+            g = np.asarray(sk.spec.gravity, dtype=float)
+            up = -g / np.linalg.norm(g)
+            c, vc = sk.center_of_mass(s["q"], s["v"])
+            return ca.dot(ca.DM(up), c) + ca.dot(ca.DM(up), vc) ** 2 / (2 * np.linalg.norm(g))
         if base == "generalized_force":
             return s["tau"]
         if base == "acceleration":

@@ -9,7 +9,8 @@ Goal types (``type:``): ``effort`` (∫ Σ|u|^exponent dt over controls matching
 ``final_time`` (t_f, s), ``endpoint`` (an output at ``at: initial|final``; ``sense:
 minimize|maximize``), ``integral`` (∫ output^exponent dt).
 Constraint types: ``path`` (an output within ``bounds`` at every grid point), ``endpoint``
-(an output at ``at`` within ``bounds``).
+(an output at ``at`` within ``bounds``), ``equal`` (``pairs`` of outputs equal at every grid
+point, e.g. left = right).
 """
 from __future__ import annotations
 
@@ -213,6 +214,20 @@ def _periodicity(spec: GoalSpec, model) -> Goal:
 
 
 def make_constraint(spec: ConstraintSpec, model) -> Constraint:
+    if spec.type == "equal":  # pairs of outputs equal at every grid point (e.g. left = right)
+        pairs = spec.params["pairs"]
+        if not isinstance(pairs, list) or not pairs:
+            raise InputError(f"{spec.where}.pairs", "expected a list of [output, output] pairs")
+        diffs = []
+        args = [ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
+                                              ("u", len(model.control_names)), ("p", len(model.parameter_names)))]
+        for i, pair in enumerate(pairs):
+            if not (isinstance(pair, (list, tuple)) and len(pair) == 2):
+                raise InputError(f"{spec.where}.pairs[{i}]", f"expected [output, output], got {pair!r}")
+            a, b = (_output(model, n, f"{spec.where}.pairs[{i}]") for n in pair)
+            diffs.append(a(*args) - b(*args))
+        f = ca.Function(f"equal_{spec.name}", args, [ca.vertcat(*diffs)])
+        return Constraint(spec.name, spec.where, f, (0.0, 0.0), "path")
     out = _output(model, spec.params["output"], spec.where)
     at = "path" if spec.type == "path" else spec.params["at"]
     return Constraint(spec.name, spec.where, out, tuple(spec.params["bounds"]), at)

@@ -34,6 +34,7 @@ GOAL_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
 CONSTRAINT_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "path": (("output", "bounds"), ("output", "bounds")),
     "endpoint": (("output", "at", "bounds"), ("output", "at", "bounds")),
+    "equal": (("pairs",), ("pairs",)),
 }
 TOP_KEYS = ("name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
             "solver", "guess", "parameters")

@@ -74,3 +74,25 @@ def test_effort_divided_by_displacement(tmp_path):
         "solver": {"print_level": 0, "tolerance": 1e-10}})
     assert sol.success
     assert sol.objective == pytest.approx(12 * 1.5 / 100, rel=1e-7)
+
+
+def test_equal_constraint_and_apex_output(tmp_path):
+    """Two-link arm: the two joints are forced to move identically; the slider's apex height."""
+    (tmp_path / "m").mkdir()
+    (tmp_path / "m" / "model.yaml").write_text(yaml.safe_dump(TWO_LINK))
+    run, sol = solve(tmp_path, {
+        "model": str(tmp_path / "m" / "model.yaml"),
+        "dynamics": {"actuators": {".*": {"optimal_force": 20.0}}},
+        "time": {"final": 1.0}, "mesh": {"intervals": 15},
+        "variables": {"/q/.*": {"initial": 0.0}, "/q/q1": {"final": 0.5}},
+        "goals": {"effort": {"type": "effort"}},
+        "constraints": {"same": {"type": "equal", "pairs": [["/q/q1", "/q/q2"]]}},
+        "solver": {"print_level": 0}})
+    assert sol.success
+    assert np.abs(sol.get("/q/q1") - sol.get("/q/q2")).max() < 1e-8
+    f = run.problem.model.output("com_apex_height")
+    x = np.zeros(4)
+    x[2:] = [1.0, 0.0]  # rotating: the CoM moves sideways and up/down
+    com = np.array(run.problem.model.output("com_position")(x, np.zeros(2), np.zeros(2), [])).ravel()
+    vel = np.array(run.problem.model.output("com_velocity")(x, np.zeros(2), np.zeros(2), [])).ravel()
+    assert float(f(x, np.zeros(2), np.zeros(2), [])) == pytest.approx(com[1] + vel[1] ** 2 / (2 * 9.80665))
