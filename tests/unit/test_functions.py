@@ -40,7 +40,7 @@ from ocp.model.functions import (
     function_from_spec,
 )
 
-GAIT10 = Path(__file__).resolve().parents[3] / "shared" / "data" / "opensim" / "models" / "gait10dof18musc.osim"
+GAIT10 = Path(__file__).resolve().parents[2] / "models" / "opensim" / "gait10dof18musc.osim"
 RTOL = 1e-12
 """Error allowed, relative to max(|OpenSim value|, 1e-3 * largest |OpenSim value| of that quantity
 for that function): relative where the value is not near a zero crossing."""
