@@ -17,17 +17,22 @@ def _mid(lo: float, hi: float) -> float:
 
 
 def from_bounds(problem, nlp, linear: bool = False) -> Trajectory:
-    """Midpoints of the bounds; with ``linear``, states go linearly from their initial to their
-    final value (midpoints of those bounds) where both are given."""
+    """Midpoints of the bounds (or the model's own default guess for a variable, e.g. low muscle
+    activations); with ``linear``, states go linearly from their initial to their final value
+    (midpoints of those bounds) where both are given."""
     lay, infos = nlp.layout, problem.infos
     s = nlp.extras["fractions"]
     tf = _mid(*problem.spec.final_time)
+
+    model_guess = getattr(problem.model, "default_guess", lambda name: None)
 
     def rows(names, n_points, use_endpoints):
         out = np.zeros((len(names), n_points))
         for i, n in enumerate(names):
             info = infos[n]
             mid = _mid(*info.bounds)
+            if model_guess(n) is not None and info.bounds[0] <= model_guess(n) <= info.bounds[1]:
+                mid = model_guess(n)
             a = _mid(*info.initial) if info.initial is not None else mid
             b = _mid(*info.final) if info.final is not None else mid
             out[i] = a + (b - a) * s if (use_endpoints and linear) else mid

@@ -9,7 +9,11 @@ A model exposes named variables and CasADi Functions of one grid point's
 
 :class:`TorqueDriven` is a skeleton moved by ideal coordinate actuators
 (``tau_i = optimal_force_i * control_i``) and, when the model has contact spheres, smooth
-ground contact. In *implicit* mode (default) the accelerations are algebraic variables
+ground contact, and optionally by Hill-type muscles (De Groote 2016; states
+``/muscle/<m>/activation`` and, with an elastic tendon, ``/muscle/<m>/tendon_force``
+(normalized); controls ``/control/<m>/excitation`` and, for the implicit tendon,
+``/control/<m>/tendon_force_derivative``; generalized forces ``R(q)ᵀ F_T`` with the moment
+arms ``R = −∂l/∂q``). In *implicit* mode (default) the accelerations are algebraic variables
 ``/qddot/*`` and the residual is inverse dynamics minus applied forces; in *explicit* mode
 the state derivative uses forward dynamics.
 """
@@ -24,9 +28,14 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.skeleton import Skeleton
-from ..problem.spec import ActuatorSpec
+from ..model.muscles import OUTPUT_NAMES
+from ..problem.spec import ActuatorSpec, MuscleOptions
 
 INF = np.inf
+#: default bounds of muscle variables: activation and excitation (-), normalized tendon force
+#: (-, OpenSim's [0, 5]), its derivative (1/s, Moco's [-50, 50])
+MUSCLE_BOUNDS = {"activation": (0.01, 1.0), "excitation": (0.01, 1.0), "tendon_force": (0.0, 5.0),
+                 "tendon_force_derivative": (-50.0, 50.0)}
 
 
 class TorqueDriven:
@@ -46,7 +55,7 @@ class TorqueDriven:
     """
 
     def __init__(self, skeleton: Skeleton, actuators, mode: str = "implicit", contact: bool = True, where: str = "",
-                 passive=(), parameters=()):
+                 passive=(), parameters=(), muscles: MuscleOptions | None = None):
         self.skeleton = sk = skeleton
         self.mode = mode
         self.actuators: list[tuple[str, ActuatorSpec]] = []
@@ -62,6 +71,15 @@ class TorqueDriven:
         self.state_names = [f"/q/{c}" for c in coords] + [f"/qdot/{c}" for c in coords]
         self.control_names = [f"/control/{c}" for c, _ in self.actuators]
         self.algebraic_names = [f"/qddot/{c}" for c in coords] if mode == "implicit" else []
+        self.muscles = self._muscles(muscles, where)
+        if self.muscles is not None:
+            names, tendon = self.muscles.names, self.tendon
+            self.state_names += [f"/muscle/{m}/activation" for m in names]
+            self.control_names += [f"/control/{m}/excitation" for m in names]
+            if tendon != "rigid":
+                self.state_names += [f"/muscle/{m}/tendon_force" for m in names]
+            if tendon == "implicit":
+                self.control_names += [f"/control/{m}/tendon_force_derivative" for m in names]
         self.passive = []
         for ps in passive:
             if ps.coordinate not in sk.coordinate_names:
@@ -78,6 +96,32 @@ class TorqueDriven:
                     f"; did you mean '{near[0]}'?" if near else f"; targets: {', '.join(targets) or 'none'}"))
         self.parameter_names = [f"/parameter/{par.name}" for par in self.parameters]
 
+    def _muscles(self, options, where):
+        """The selected muscles' MuscleSet and MusclePaths, or None for a torque-driven model."""
+        if options is None:
+            self.tendon = "rigid"
+            return None
+        from ..model.muscles import MuscleSet
+        from ..model.paths import MusclePaths, muscle_parameters
+
+        specs = [m for m in self.skeleton.spec.muscles if re.fullmatch(options.include, m.name)]
+        if not specs:
+            raise InputError(f"{where}dynamics.muscles.include", f"pattern {options.include!r} matches no muscle of the "
+                                                                  f"model (muscles: {len(self.skeleton.spec.muscles)})")
+        self.tendon = options.tendon
+        self.paths = MusclePaths(self.skeleton, specs)
+        return MuscleSet(muscle_parameters(specs))
+
+    def default_guess(self, name: str) -> float | None:
+        """A better guess than the bounds' midpoint for muscle variables: low activation and
+        excitation (0.05), small normalized tendon force (0.1), no tendon force change."""
+        kind, _, rest = name[1:].partition("/")
+        if kind == "muscle":
+            return {"activation": 0.05, "tendon_force": 0.1}[rest.rsplit("/", 1)[1]]
+        if kind == "control" and rest.endswith(("/excitation", "/tendon_force_derivative")):
+            return 0.05 if rest.endswith("/excitation") else 0.0
+        return None
+
     def parameter_targets(self) -> list[str]:
         """Quantities that may be parameters: actuator optimal forces and passive coefficients."""
         out = [f"actuator/{c}/optimal_force" for c, _ in self.actuators]
@@ -92,19 +136,25 @@ class TorqueDriven:
         if kind == "q":
             c = self.skeleton.coordinates[self.skeleton.coordinate_names.index(rest)]
             return c.range
+        if kind == "control" and rest.endswith("/excitation"):
+            return MUSCLE_BOUNDS["excitation"]
+        if kind == "control" and rest.endswith("/tendon_force_derivative"):
+            return MUSCLE_BOUNDS["tendon_force_derivative"]
         if kind == "control":
             return next(a.bounds for c, a in self.actuators if c == rest)
+        if kind == "muscle":
+            return MUSCLE_BOUNDS[rest.rsplit("/", 1)[1]]
         return -INF, INF
 
     # ------------------------------------------------------------------ functions
     @functools.cached_property
     def _symbols(self):
         n = self.skeleton.n_q
-        x = ca.SX.sym("x", 2 * n)
+        x = ca.SX.sym("x", len(self.state_names))
         z = ca.SX.sym("z", len(self.algebraic_names))
         u = ca.SX.sym("u", len(self.control_names))
         p = ca.SX.sym("p", len(self.parameters))
-        q, v = x[:n], x[n:]
+        q, v = x[:n], x[n:2 * n]
         by_target = {par.target: p[i] for i, par in enumerate(self.parameters)}
         names = self.skeleton.coordinate_names
         tau = ca.SX.zeros(n)
@@ -116,11 +166,41 @@ class TorqueDriven:
                           for a in ("stiffness", "damping", "rest"))
             tau[i] += -k_ * (q[i] - r_) - d_ * v[i]
         W = self._contact(q, v)[2] if self.has_contact else ca.SX.zeros(6, len(self.skeleton.body_names))
+        extra_xdot, extra_residual, muscle = [], [], {}
+        if self.muscles is not None:
+            muscle = self._muscle_symbols(x, u, q, v)
+            tau = tau + ca.mtimes(muscle["moment_arms"].T, muscle["tendon_force"])
+            extra_xdot, extra_residual = muscle["xdot"], muscle["residual"]
         if self.mode == "implicit":
             a = z
         else:
             a = self.skeleton.forward_dynamics(q, v, tau, W)
-        return dict(x=x, z=z, u=u, p=p, q=q, v=v, a=a, tau=tau, W=W)
+        return dict(x=x, z=z, u=u, p=p, q=q, v=v, a=a, tau=tau, W=W, extra_xdot=extra_xdot,
+                    extra_residual=extra_residual, muscle=muscle)
+
+    def _muscle_symbols(self, x, u, q, v) -> dict:
+        """Muscle states/controls → tendon forces, their state derivatives and residuals."""
+        n, M, mset, tendon = self.skeleton.n_q, self.muscles.n_muscles, self.muscles, self.tendon
+        act = x[2 * n:2 * n + M]
+        exc = u[len(self.actuators):len(self.actuators) + M]
+        length = self.paths.lengths(q)
+        arms = self.paths.moment_arms(q)
+        speed = -ca.mtimes(arms, v)  # dl/dt = (∂l/∂q) v = -R v
+        xdot, residual = [mset.activation_rate(exc, act)], []
+        if tendon == "rigid":
+            outs = mset.rigid_force(act, length, speed)
+        elif tendon == "implicit":
+            ft, dft = x[2 * n + M:2 * n + 2 * M], u[len(self.actuators) + M:len(self.actuators) + 2 * M]
+            outs = mset.implicit_outputs(act, length, speed, ft, dft)
+            xdot.append(dft)
+            residual.append(mset.implicit_residual(act, length, speed, ft, dft))
+        else:
+            ft = x[2 * n + M:2 * n + 2 * M]
+            outs = mset.explicit_outputs(act, length, speed, ft)
+            xdot.append(mset.explicit_tendon_force_derivative(act, length, speed, ft))
+        values = dict(zip(OUTPUT_NAMES, outs))
+        return {"activation": act, "excitation": exc, "length": length, "speed": speed, "moment_arms": arms,
+                "tendon_force": values["tendon_force"], "values": values, "xdot": xdot, "residual": residual}
 
     @functools.cached_property
     def _contact(self) -> ca.Function:
@@ -133,18 +213,18 @@ class TorqueDriven:
 
     @functools.cached_property
     def dynamics(self) -> ca.Function:
-        """(x, z, u, p) → xdot = [qdot; qddot]."""
+        """(x, z, u, p) → xdot = [qdot; qddot; activation rates; tendon force rates]."""
         s = self._symbols
-        return self._point_function("dynamics", ca.vertcat(s["v"], s["a"]))
+        return self._point_function("dynamics", ca.vertcat(s["v"], s["a"], *s["extra_xdot"]))
 
     @functools.cached_property
     def residual(self) -> ca.Function:
         """(x, z, u, p) → inverse dynamics − applied forces (implicit mode; N m or N), else empty."""
         s = self._symbols
-        if self.mode != "implicit":
-            return self._point_function("residual", ca.SX(0, 1))
-        r = self.skeleton.inverse_dynamics(s["q"], s["v"], s["a"], s["W"]) - s["tau"]
-        return self._point_function("residual", r)
+        parts = list(s["extra_residual"])
+        if self.mode == "implicit":
+            parts.insert(0, self.skeleton.inverse_dynamics(s["q"], s["v"], s["a"], s["W"]) - s["tau"])
+        return self._point_function("residual", ca.vertcat(*parts) if parts else ca.SX(0, 1))
 
     @functools.lru_cache(maxsize=None)
     def output(self, name: str) -> ca.Function:
@@ -171,6 +251,10 @@ class TorqueDriven:
     def output_names(self) -> list[str]:
         frames = self.skeleton.frame_names
         names = ["com_position", "com_velocity", "com_apex_height", "generalized_force", "acceleration"]
+        if self.muscles is not None:
+            names += ["muscle_forces", "muscle_norm_forces", "muscle_activations", "muscle_excitations",
+                      "muscle_tendon_lengths", "muscle_tendon_speeds"]
+            names += [f"muscle/{m}/{k}" for m in self.muscles.names for k in OUTPUT_NAMES]
         names += [f"{f}/position" for f in frames] + [f"{f}/velocity" for f in frames]
         if self.has_contact:
             names += ["contact_force"] + [f"contact/{s.name}/force" for s in self.skeleton.spec.contact_spheres]
@@ -191,6 +275,17 @@ class TorqueDriven:
             return ca.dot(ca.DM(up), c) + ca.dot(ca.DM(up), vc) ** 2 / (2 * np.linalg.norm(g))
         if base == "generalized_force":
             return s["tau"]
+        if self.muscles is not None:
+            mu = s["muscle"]
+            vectors = {"muscle_forces": mu["tendon_force"], "muscle_activations": mu["activation"],
+                       "muscle_excitations": mu["excitation"], "muscle_tendon_lengths": mu["length"],
+                       "muscle_tendon_speeds": mu["speed"],
+                       "muscle_norm_forces": mu["tendon_force"] / ca.DM(self.muscles.params.max_isometric_force)}
+            if base in vectors:
+                return vectors[base]
+            m = re.fullmatch(r"muscle/(.+)/(\w+)", base)
+            if m and m.group(1) in self.muscles.names and m.group(2) in mu["values"]:
+                return mu["values"][m.group(2)][self.muscles.names.index(m.group(1))]
         if base == "acceleration":
             return s["a"]
         if base.endswith("/position") and base[:-9] in sk.frame_names:

@@ -5,7 +5,8 @@ the phase of a per-grid-point ``integrand(x, z, u, p)`` and/or an ``endpoint`` t
 initial/final point and the final time. With ``mode: constraint`` an endpoint goal's value is
 bounded instead (``bounds: [lo, hi]``). The objective breakdown per named goal is kept.
 
-Goal types (``type:``): ``effort`` (∫ Σ|u|^exponent dt over controls matching ``controls``),
+Goal types (``type:``): ``effort`` (∫ Σ|u|^exponent dt over controls matching ``controls``;
+by default actuator controls and muscle excitations, not tendon-force derivatives),
 ``final_time`` (t_f, s), ``endpoint`` (an output at ``at: initial|final``; ``sense:
 minimize|maximize``), ``integral`` (∫ output^exponent dt).
 Constraint types: ``path`` (an output within ``bounds`` at every grid point), ``endpoint``
@@ -83,8 +84,11 @@ def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = Tru
         if not isinstance(exponent, (int, float)) or isinstance(exponent, bool) or exponent < 1:
             raise InputError(f"{w}.exponent", f"expected a number >= 1, got {exponent!r}")
         pattern = p.get("controls", ".*")
-        idx = [i for i, n in enumerate(model.control_names) if re.fullmatch(pattern, n)
-               or re.fullmatch(pattern, n.split("/")[-1])]
+        # like Moco's MocoControlGoal: actuator controls and excitations, not the tendon-force
+        # derivatives of implicit tendons (unless asked for by an explicit pattern)
+        idx = [i for i, n in enumerate(model.control_names)
+               if (re.fullmatch(pattern, n) or re.fullmatch(pattern, n.split("/")[-1]))
+               and ("controls" in p or not n.endswith("/tendon_force_derivative"))]
         if not idx:
             raise InputError(f"{w}.controls", f"pattern {pattern!r} matches no control; controls: "
                                               f"{', '.join(model.control_names) or 'none'}")

@@ -56,8 +56,14 @@ def build_problem(spec: ProblemSpec) -> Problem:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # .osim parts not used by torque-driven problems
         model_spec = load_model(spec.model)
-    model = TorqueDriven(Skeleton(model_spec), spec.actuators, spec.mode, spec.contact, where=f"{spec.file}: ",
-                         passive=spec.passive, parameters=spec.parameters)
+    actuators = list(spec.actuators)
+    if spec.muscles is not None and spec.muscles.model_actuators:  # e.g. 2D_gait's lumbar actuator
+        from .spec import ActuatorSpec
+        given = {a.coordinate for a in actuators}
+        actuators += [ActuatorSpec(a.coordinate, a.optimal_force, (max(a.min_control, -1e3), min(a.max_control, 1e3)))
+                      for a in model_spec.actuators if a.coordinate not in given]
+    model = TorqueDriven(Skeleton(model_spec), actuators, spec.mode, spec.contact, where=f"{spec.file}: ",
+                         passive=spec.passive, parameters=spec.parameters, muscles=spec.muscles)
     infos = variable_infos(spec, model)
     from pathlib import Path
 

@@ -50,6 +50,15 @@ class ActuatorSpec:
 
 
 @dataclass(frozen=True)
+class MuscleOptions:
+    """Which of the model's muscles drive the problem, and the tendon model."""
+
+    include: str = ".*"       # regex over muscle names
+    tendon: str = "rigid"     # rigid | implicit | explicit
+    model_actuators: bool = True  # also use the model's CoordinateActuators (e.g. lumbar)
+
+
+@dataclass(frozen=True)
 class PassiveSpec:
     """Passive joint element: generalized force −stiffness·(q − rest) − damping·qdot."""
 
@@ -145,6 +154,7 @@ class ProblemSpec:
     contact: bool = True
     passive: tuple[PassiveSpec, ...] = ()
     parameters: tuple[ParameterSpec, ...] = ()
+    muscles: MuscleOptions | None = None
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
 
     @property
@@ -203,7 +213,16 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
     model = r.name(data["model"], "model")
     if not Path(model).is_absolute() and (Path(file).parent / model).exists():
         model = str(Path(file).parent / model)
-    dyn = r.mapping(data.get("dynamics", {}) or {}, "dynamics", ("mode", "actuators", "contact", "passive"))
+    dyn = r.mapping(data.get("dynamics", {}) or {}, "dynamics", ("mode", "actuators", "contact", "passive",
+                                                                  "muscles"))
+    muscles = None
+    if dyn.get("muscles") not in (None, False):
+        mo = r.mapping({} if dyn["muscles"] is True else dyn["muscles"], "dynamics.muscles",
+                       ("include", "tendon", "model_actuators"))
+        if mo.get("tendon", "rigid") not in ("rigid", "implicit", "explicit"):
+            r.fail("dynamics.muscles.tendon", f"expected rigid, implicit or explicit, got {describe(mo['tendon'])}")
+        muscles = MuscleOptions(r.name(mo.get("include", ".*"), "dynamics.muscles.include"), mo.get("tendon", "rigid"),
+                                r.boolean(mo.get("model_actuators", True), "dynamics.muscles.model_actuators"))
     mode = dyn.get("mode", "implicit")
     if mode not in MODES:
         r.fail("dynamics.mode", f"expected one of {', '.join(MODES)}, got {describe(mode)}")
@@ -267,7 +286,8 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
     return ProblemSpec(name=name, file=file, model=model, mode=mode, actuators=tuple(actuators), initial_time=t0,
                        final_time=tf, mesh=MeshSpec(intervals, scheme, degree), variables=variables, goals=goals,
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
-                       resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters))
+                       resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters),
+                       muscles=muscles)
 
 
 def _interval(r: Reader, value: Any, key: str, unit: str) -> tuple[float, float]:
