@@ -1,6 +1,7 @@
 """Command-line interface (``sinew --help``).
 
-- ``sinew model MODEL [--state FILE] [--json]``: model summary / dynamics at states.
+- ``sinew model MODEL [--state FILE] [--json]``: model summary / dynamics (and muscle paths and
+  tendon forces, for models with muscles) at states.
 - ``sinew solve PROBLEM.yaml [--out DIR] [--set key.path=value ...] [--guess RUN_DIR|FILE.sto]``
 - ``sinew check PROBLEM.yaml``: validate and build the NLP, print its size; no solve.
 - ``sinew show RUN_DIR``: print a run's summary and regenerate its figures.
@@ -25,7 +26,8 @@ def _parser() -> argparse.ArgumentParser:
     m = sub.add_parser("model", help="summarise a model, or evaluate its dynamics at given states")
     m.add_argument("model", help="model.yaml or .osim path, a model folder, or a shipped model name (e.g. leg3)")
     m.add_argument("--state", metavar="STATE.json",
-                   help='{"coordinates": {...}, "speeds": {...}, "accelerations": {...}} or a list of them')
+                   help='{"coordinates": {...}, "speeds": {...}, "accelerations": {...}, "activations": {...}} '
+                        'or a list of them')
     m.add_argument("--json", action="store_true", help="print JSON instead of text")
     so = sub.add_parser("solve", help="solve an optimal-control problem and write a run directory")
     so.add_argument("problem", help="problem YAML file")
@@ -166,7 +168,13 @@ def _cmd_show(args) -> int:
 
 def _cmd_model(args) -> int:
     from .model import load_model
-    from .model.inspect import evaluate_state, read_states, summary_text
+    from .model.inspect import (
+        evaluate_muscles,
+        evaluate_state,
+        muscle_summary,
+        read_states,
+        summary_text,
+    )
     from .model.skeleton import Skeleton
 
     sk = Skeleton(load_model(args.model))
@@ -175,12 +183,19 @@ def _cmd_model(args) -> int:
             print(json.dumps({"name": sk.spec.name, "total_mass": sk.spec.total_mass,
                               "coordinate_order": list(sk.coordinate_names), "bodies": list(sk.body_names),
                               "points": [p.name for p in sk.spec.points],
-                              "contact_spheres": [s.name for s in sk.spec.contact_spheres]}, indent=2))
+                              "contact_spheres": [s.name for s in sk.spec.contact_spheres],
+                              "muscles": muscle_summary(sk.spec)}, indent=2))
         else:
             print(summary_text(sk))
         return 0
     states, as_list = read_states(args.state, sk)
     results = [evaluate_state(sk, s) for s in states]
+    if sk.spec.muscles:
+        from .model.paths import MusclePaths
+
+        paths = MusclePaths(sk)
+        for r, s in zip(results, states):
+            r.update(evaluate_muscles(sk, s, paths))
     out = results if as_list else results[0]
     if args.json:
         print(json.dumps(out, indent=2))
@@ -188,6 +203,10 @@ def _cmd_model(args) -> int:
         for r in results:
             print("inverse dynamics (gravity only):", ", ".join(f"{k}={v:.6g}" for k, v in r["inverse_dynamics"].items()))
             print("com:", r["com"])
+            if "muscle_tendon_lengths" in r:
+                print("muscle-tendon lengths (m):", ", ".join(f"{k}={v:.6g}" for k, v in r["muscle_tendon_lengths"].items()))
+                print("tendon forces (N):", ", ".join(f"{k}={v:.6g}" if v is not None else f"{k}=none"
+                                                     for k, v in r["tendon_forces"].items()))
     return 0
 
 

@@ -2,7 +2,9 @@
 
 State files (JSON) are ``{"coordinates": {name: value}, "speeds": {...}, "accelerations": {...}}``
 in SI units (rad, m, rad/s, m/s, rad/s², m/s²) or a list of such objects. Missing coordinates
-take their default value, missing speeds and accelerations are zero.
+take their default value, missing speeds and accelerations are zero. Models with muscles also
+accept ``"activations": {muscle: a}`` (-, in [0, 1]; missing muscles 0), used for the tendon
+forces at fibre–tendon equilibrium (:func:`evaluate_muscles`).
 """
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ import numpy as np
 from ..errors import InputError
 from .skeleton import Skeleton
 
-STATE_KEYS = ("coordinates", "speeds", "accelerations")
+STATE_KEYS = ("coordinates", "speeds", "accelerations", "activations")
 
 
 def summary_text(sk: Skeleton) -> str:
@@ -44,8 +46,81 @@ def summary_text(sk: Skeleton) -> str:
     if spec.contact_spheres:
         lines.append(f"  {len(spec.contact_spheres)} contact spheres: " + ", ".join(
             f"{s.name} ({s.body}, r={s.parameters['radius']} m, vs {s.half_space})" for s in spec.contact_spheres))
-    lines.append("  muscles: none (not yet supported)")
+    lines += muscle_summary_lines(spec)
     return "\n".join(lines)
+
+
+def muscle_summary_lines(spec) -> list[str]:
+    """Summary lines of a model's muscles (name, type, F0, path points, wraps) and actuators."""
+    if not spec.muscles:
+        lines = ["  muscles: none"]
+    else:
+        lines = [f"  {len(spec.muscles)} muscles (F0 in N; path points; wrap objects):"]
+        for m in spec.muscles:
+            kinds = [p.kind for p in m.path_points]
+            extra = ", ".join(f"{kinds.count(k)} {k}" for k in ("conditional", "moving") if k in kinds)
+            wraps = ", ".join(w.wrap_object for w in m.wraps) or "-"
+            lines.append(f"    {m.name:<18} {m.type:<30} F0 {m.max_isometric_force:9.2f}  "
+                         f"{len(m.path_points)} points{f' ({extra})' if extra else ''}  wraps: {wraps}")
+    for a in getattr(spec, "actuators", ()):
+        lines.append(f"  coordinate actuator {a.name}: {a.coordinate}, optimal force {a.optimal_force:g}, "
+                     f"control [{a.min_control:g}, {a.max_control:g}]")
+    return lines
+
+
+def muscle_summary(spec) -> list[dict[str, Any]]:
+    """JSON-ready muscle list for ``sinew model MODEL --json``."""
+    return [{"name": m.name, "type": m.type, "max_isometric_force": m.max_isometric_force,
+             "optimal_fiber_length": m.optimal_fiber_length, "tendon_slack_length": m.tendon_slack_length,
+             "path_points": len(m.path_points), "wraps": [w.wrap_object for w in m.wraps]} for m in spec.muscles]
+
+
+def evaluate_muscles(sk: Skeleton, state: Mapping[str, np.ndarray], paths=None) -> dict[str, Any]:
+    """JSON-ready muscle quantities at one state (empty for a model without muscles).
+
+    ``muscle_tendon_lengths`` {muscle: m}, ``muscle_tendon_speeds`` {muscle: m/s, lengthening
+    positive}, ``moment_arms`` {muscle: {coordinate: m (or - for a translational coordinate)}},
+    and ``tendon_forces`` {muscle: N} at fibre–tendon equilibrium (dF~T/dt = 0) for the state's
+    activations (default 0); a muscle with ``ignore_tendon_compliance`` has a rigid tendon. A
+    muscle without an equilibrium in F~T ∈ [0, 5] gets ``null``.
+    """
+    spec = sk.spec
+    if not spec.muscles:
+        return {}
+    from .muscles import MuscleSet
+    from .paths import MusclePaths, muscle_parameters
+
+    paths = paths if paths is not None else MusclePaths(sk)
+    q, v = state["q"], state["v"]
+    a = np.asarray(state.get("activations", np.zeros(paths.n_muscles)), dtype=float)
+    lengths = np.array(paths.lengths(q)).ravel()
+    speeds = np.array(paths.speeds(q, v)).ravel()
+    arms = np.array(paths.moment_arms(q))
+    muscles = MuscleSet(muscle_parameters(paths.muscles, where=f"{spec.source}: muscles"))
+    forces = np.full(paths.n_muscles, np.nan)
+    rigid = np.array([m.ignore_tendon_compliance for m in paths.muscles])
+    if rigid.any():
+        out = muscles.rigid_force(a, lengths, speeds)
+        forces[rigid] = np.array(out[0]).ravel()[rigid]
+    if (~rigid).any():
+        try:
+            forces[~rigid] = (muscles.params.max_isometric_force * muscles.equilibrium_norm_tendon_force(
+                a, lengths, speeds))[~rigid]
+        except ValueError:  # some muscle has no root: solve one by one
+            for i in np.flatnonzero(~rigid):
+                one = MuscleSet(muscles.params.subset([paths.names[i]]))
+                try:
+                    forces[i] = float(one.params.max_isometric_force[0]
+                                      * one.equilibrium_norm_tendon_force(a[i], lengths[i], speeds[i])[0])
+                except ValueError:
+                    pass
+    return {
+        "muscle_order": list(paths.names),
+        "muscle_tendon_lengths": dict(zip(paths.names, lengths.tolist())),
+        "muscle_tendon_speeds": dict(zip(paths.names, speeds.tolist())),
+        "moment_arms": {m: dict(zip(paths.coordinate_names, arms[i].tolist())) for i, m in enumerate(paths.names)},
+        "tendon_forces": {m: (None if np.isnan(f) else float(f)) for m, f in zip(paths.names, forces)},
+    }
 
 
 def read_states(path: str | Path, sk: Skeleton) -> tuple[list[dict[str, np.ndarray]], bool]:
@@ -87,6 +162,22 @@ def _state(item: Any, where: str, sk: Skeleton) -> dict[str, np.ndarray]:
                 raise InputError(f"{where} {key}.{name}", f"expected a number (SI units), got {value!r}")
             values[sk.coordinate_names.index(name)] = float(value)
         out[sym] = values
+    muscles = [m.name for m in sk.spec.muscles]
+    given = item.get("activations", {})
+    if given and not muscles:
+        raise InputError(f"{where} activations", "the model has no muscles")
+    if not isinstance(given, Mapping):
+        raise InputError(f"{where} activations", "expected an object {muscle name: activation}")
+    activations = np.zeros(len(muscles))
+    for name, value in given.items():
+        if name not in muscles:
+            near = difflib.get_close_matches(name, muscles, n=1)
+            raise InputError(f"{where} activations.{name}", "unknown muscle" + (
+                f"; did you mean '{near[0]}'?" if near else f"; muscles: {', '.join(muscles)}"))
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 1:
+            raise InputError(f"{where} activations.{name}", f"expected a number in [0, 1], got {value!r}")
+        activations[muscles.index(name)] = float(value)
+    out["activations"] = activations
     return out
 
 

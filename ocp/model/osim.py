@@ -1,13 +1,18 @@
 """Read OpenSim 4.x ``.osim`` model files into :class:`~ocp.model.spec.ModelSpec`.
 
-Only the skeleton is read: ground, bodies, joints with their coordinates, gravity, markers and
-smooth sphere–half-space contacts. Everything else in the file (muscles, actuators,
-constraints, controllers, other forces, wrap objects, probes, prescribed coordinate motion) is
-ignored and listed in **one** :func:`warnings.warn` per file (category
-:class:`UnsupportedOsimWarning`). Problems that would change the kinematics or the mass
-properties (unknown joint types, unresolvable frames, bad numbers, a joint graph that is not a
-tree rooted at ground) raise :class:`ocp.errors.InputError` naming the file and the element,
-e.g. ``models/opensim/arm26.osim: /jointset/r_elbow/SpatialTransform/rotation1/axis``.
+Read: ground, bodies, joints with their coordinates, gravity, markers, smooth sphere–half-space
+contacts, muscles (``DeGrooteFregly2016Muscle``, ``Millard2012EquilibriumMuscle``,
+``Thelen2003Muscle``, mapped onto De Groote parameters as in ``docs/muscles.md``) with their
+``GeometryPath`` (``PathPoint``, ``ConditionalPathPoint``, ``MovingPathPoint``; ``PathWrap`` over
+``WrapCylinder``, ``WrapSphere``, ``WrapEllipsoid``, ``WrapTorus`` in the frames'
+``WrapObjectSet``), and ``CoordinateActuator`` s. Everything else in the file (other actuators and
+forces, constraints, controllers, other wrap object types, probes, prescribed coordinate motion)
+is ignored and listed in **one** :func:`warnings.warn` per file (category
+:class:`UnsupportedOsimWarning`). Problems that would change the kinematics, the mass
+properties or a muscle (unknown joint types, unresolvable frames, bad numbers, a joint graph that
+is not a tree rooted at ground, a muscle on a missing body, coordinate or wrap object,
+non-positive forces or lengths) raise :class:`ocp.errors.InputError` naming the file and the
+element, e.g. ``models/opensim/arm26.osim: /jointset/r_elbow/SpatialTransform/rotation1/axis``.
 
 Safe parsing
 ------------
@@ -95,18 +100,30 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .functions import OSIM_FUNCTION_TAGS, Constant, Linear, function_from_osim
+from .functions import (
+    OSIM_FUNCTION_TAGS,
+    Constant,
+    Linear,
+    find_osim_function,
+    function_from_osim,
+)
 from .load import CONTACT_PARAMETERS, GROUND, check_unique_names, inertia_matrix
 from .spec import (
     BodySpec,
     ContactSphereSpec,
+    CouplerSpec,
+    CoordinateActuatorSpec,
     CoordinateSpec,
     HalfSpaceSpec,
     JointSpec,
     ModelSpec,
+    MuscleSpec,
     Offset,
+    PathPointSpec,
+    PathWrapSpec,
     PointSpec,
     TransformSpec,
+    WrapSpec,
 )
 
 __all__ = ["UnsupportedOsimWarning", "load_osim"]
@@ -139,6 +156,11 @@ _IGNORED_SETS = ("ConstraintSet", "ControllerSet", "ProbeSet")
 #: Elements inside ForceSet / components that are read (the rest is listed in the warning).
 _READ_COMPONENTS = ("SmoothSphereHalfSpaceForce", "PhysicalOffsetFrame", "Marker", "ContactSphere",
                     "ContactHalfSpace", *_JOINTS, "Body")
+#: Muscle classes that are read (mapped onto De Groote et al. 2016 parameters, see docs/muscles.md).
+_MUSCLES = ("DeGrooteFregly2016Muscle", "Millard2012EquilibriumMuscle", "Thelen2003Muscle")
+#: Wrap object elements → WrapSpec type.
+_WRAP_TYPES = {"WrapCylinder": "cylinder", "WrapSphere": "sphere", "WrapEllipsoid": "ellipsoid", "WrapTorus": "torus"}
+_READ_COMPONENTS = _READ_COMPONENTS + _MUSCLES + ("CoordinateActuator",)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -369,14 +391,9 @@ def _bodies(r: _Osim) -> list[BodySpec]:
         I = inertia_matrix(r.numbers(element, "inertia", 6, (0.0,) * 6, "kg m^2 (Ixx Iyy Izz Ixy Ixz Iyz)"))
         _check_inertia(r, element, I)
         out.append(BodySpec(name, mass, com, tuple(map(tuple, I))))
-        wraps = element.find("WrapObjectSet/objects")
-        for w in _children(wraps) if wraps is not None else []:
-            r.ignore("wrap objects", w.get("name"))
+        # wrap objects: read by _wrap_objects
     if not out:
         r.fail(None, "bodyset", "the model has no bodies")
-    ground_wraps = r.model.find("Ground/WrapObjectSet/objects")
-    for w in _children(ground_wraps) if ground_wraps is not None else []:
-        r.ignore("wrap objects", w.get("name"))
     return out
 
 
@@ -645,6 +662,313 @@ def _contact(r: _Osim) -> tuple[tuple[HalfSpaceSpec, ...], tuple[ContactSphereSp
 
 
 # ---------------------------------------------------------------------------------------------
+# Wrap objects, muscles and their paths, coordinate actuators
+# ---------------------------------------------------------------------------------------------
+_QUADRANTS = {"all": "all", "unassigned": "all", "": "all", "x": "x", "+x": "x", "-x": "-x", "y": "y", "+y": "y",
+              "-y": "-y", "z": "z", "+z": "z", "-z": "-z"}
+_WRAP_METHODS = ("hybrid", "midpoint", "axial")
+#: Per muscle class: OpenSim defaults of the properties mapped onto sinew's (De Groote) muscle, and
+#: where they come from (a property of the muscle, or "Curve/property" of a curve object inside it).
+_MUSCLE_MAP: dict[str, dict[str, tuple[str, float]]] = {
+    "DeGrooteFregly2016Muscle": {
+        "tendon_strain_at_one_norm_force": ("tendon_strain_at_one_norm_force", 0.049),
+        "passive_fiber_strain_at_one_norm_force": ("passive_fiber_strain_at_one_norm_force", 0.6),
+        "active_force_width_scale": ("active_force_width_scale", 1.0),
+        "fiber_damping": ("fiber_damping", 0.0),
+        "activation_time_constant": ("activation_time_constant", 0.015),
+        "deactivation_time_constant": ("deactivation_time_constant", 0.060),
+        "activation_dynamics_smoothing": ("activation_dynamics_smoothing", 0.1),
+        "default_activation": ("default_activation", 0.5),
+    },
+    "Millard2012EquilibriumMuscle": {
+        "tendon_strain_at_one_norm_force": ("TendonForceLengthCurve/strain_at_one_norm_force", 0.049),
+        "passive_fiber_strain_at_one_norm_force": ("FiberForceLengthCurve/strain_at_one_norm_force", 0.7),
+        "fiber_damping": ("fiber_damping", 0.1),
+        "activation_time_constant": ("activation_time_constant", 0.010),
+        "deactivation_time_constant": ("deactivation_time_constant", 0.040),
+        "default_activation": ("default_activation", 0.05),
+    },
+    "Thelen2003Muscle": {
+        "tendon_strain_at_one_norm_force": ("FmaxTendonStrain", 0.04),
+        "passive_fiber_strain_at_one_norm_force": ("FmaxMuscleStrain", 0.6),
+        "activation_time_constant": ("activation_time_constant", 0.015),
+        "deactivation_time_constant": ("deactivation_time_constant", 0.050),
+        "default_activation": ("default_activation", 0.05),
+    },
+}
+#: (property, OpenSim Muscle default, check) common to all muscle classes.
+_MUSCLE_COMMON = (("max_isometric_force", 1000.0, "pos", "N"), ("optimal_fiber_length", 0.1, "pos", "m"),
+                  ("tendon_slack_length", 0.2, "pos", "m"), ("pennation_angle_at_optimal", 0.0, "angle", "rad"),
+                  ("max_contraction_velocity", 10.0, "pos", "optimal fiber lengths/s"))
+_MUSCLE_CHECKS = {"tendon_strain_at_one_norm_force": "pos", "passive_fiber_strain_at_one_norm_force": "pos",
+                  "active_force_width_scale": "ge1", "fiber_damping": "nonneg", "activation_time_constant": "pos",
+                  "deactivation_time_constant": "pos", "activation_dynamics_smoothing": "pos",
+                  "default_activation": "pos"}
+_CHECK_MESSAGES = {"pos": "a positive number", "nonneg": "a number >= 0", "ge1": "a number >= 1",
+                   "angle": "an angle in [0, pi/2) rad"}
+
+
+def _check_value(r: _Osim, element, tag: str, value: float, kind: str) -> float:
+    ok = {"pos": value > 0, "nonneg": value >= 0, "ge1": value >= 1,
+          "angle": 0 <= value < math.pi / 2}[kind]
+    if not ok:
+        r.fail(element, tag, f"expected {_CHECK_MESSAGES[kind]}, got {value}")
+    return value
+
+
+def _positive(r: _Osim, element, tag: str, default: float, unit: str = "m") -> float:
+    return _check_value(r, element, tag, r.number(element, tag, default, unit), "pos")
+
+
+def _wrap_objects(r: _Osim) -> tuple[WrapSpec, ...]:
+    """Wrap objects in the WrapObjectSets of bodies, ground and offset frames."""
+    out: list[WrapSpec] = []
+    holders = [e for e in r.components.values() if e.tag in _FRAME_TAGS]
+    for holder in holders:
+        objects = holder.find("WrapObjectSet/objects")
+        if objects is None:
+            continue
+        path = r.paths.get(id(holder), f"/{GROUND}")
+        body, pose, _ = r.frame(path, holder, "WrapObjectSet")
+        for w in _children(objects):
+            if w.tag not in _WRAP_TYPES:
+                r.ignore(w.tag, w.get("name"))
+                continue
+            name = w.get("name")
+            if not name:
+                r.fail(w, (), "wrap object without a name")
+            own = Offset(r.numbers(w, "translation", 3, (0.0, 0.0, 0.0), "m"),
+                         r.numbers(w, "xyz_body_rotation", 3, (0.0, 0.0, 0.0), "rad"))
+            frame = own if np.array_equal(pose, np.eye(4)) else offset_from_matrix(pose @ own.matrix())
+            quadrant = (r.text(w, "quadrant") or "all").strip()
+            if quadrant.lower() not in _QUADRANTS and quadrant not in _QUADRANTS:
+                r.fail(w, "quadrant", f"unknown quadrant {quadrant!r}; expected all, x, -x, y, -y, z or -z")
+            kind = _WRAP_TYPES[w.tag]
+            values: dict[str, Any] = {}
+            if kind == "cylinder":
+                values["radius"] = _positive(r, w, "radius", 1.0)
+                values["length"] = _positive(r, w, "length", 1.0)
+            elif kind == "sphere":
+                values["radius"] = _positive(r, w, "radius", 0.05)
+            elif kind == "ellipsoid":
+                dims = r.numbers(w, "dimensions", 3, (0.05, 0.05, 0.05), "m")
+                if min(dims) <= 0:
+                    r.fail(w, "dimensions", f"expected three positive semi-axes (m), got {list(dims)}")
+                values["dimensions"] = tuple(dims)
+            else:
+                values["inner_radius"] = _positive(r, w, "inner_radius", 0.01)
+                values["outer_radius"] = _positive(r, w, "outer_radius", 0.05)
+                if values["inner_radius"] >= values["outer_radius"]:
+                    r.fail(w, "inner_radius", f"inner radius {values['inner_radius']} m is not smaller than the "
+                                              f"outer radius {values['outer_radius']} m")
+            out.append(WrapSpec(name=name, body=body, type=kind, frame=frame,
+                                quadrant=_QUADRANTS.get(quadrant, _QUADRANTS.get(quadrant.lower())),
+                                active=r.boolean(w, "active", True), **values))
+    return tuple(out)
+
+
+def _coordinate_reference(r: _Osim, element, tags: tuple[str, ...], coordinates: set[str],
+                          required: bool) -> str | None:
+    """The coordinate named by the first present tag (a socket path or a bare name)."""
+    for tag in tags:
+        text = r.text(element, tag)
+        if text:
+            name = text.rstrip("/").rsplit("/", 1)[-1]
+            if name not in coordinates:
+                import difflib
+                near = difflib.get_close_matches(name, sorted(coordinates), n=1)
+                r.fail(element, tag, f"unknown coordinate {text!r}" + (f"; did you mean '{near[0]}'?" if near else ""))
+            return name
+    if required:
+        r.fail(element, tags[0], "missing coordinate")
+    return None
+
+
+def _path_point(r: _Osim, p, coordinates: set[str]) -> PathPointSpec:
+    name = p.get("name") or ""
+    if p.tag == "PathPoint":
+        body, location = _point_in_body(r, p, "socket_parent_frame")
+        return PathPointSpec(name, body, location)
+    if p.tag == "ConditionalPathPoint":
+        body, location = _point_in_body(r, p, "socket_parent_frame")
+        lo, hi = r.numbers(p, "range", 2, (0.0, 0.0), "rad or m")
+        if lo > hi:
+            r.fail(p, "range", f"lower bound {lo} exceeds upper bound {hi}")
+        coordinate = _coordinate_reference(r, p, ("socket_coordinate", "coordinate"), coordinates, True)
+        return PathPointSpec(name, body, location, kind="conditional", coordinate=coordinate, range=(lo, hi))
+    # MovingPathPoint
+    body, _, frame = r.frame(r.text(p, "socket_parent_frame"), p, "socket_parent_frame")
+    location = tuple(float(v) for v in r.numbers(p, "location", 3, (0.0, 0.0, 0.0), "m"))
+    fields: dict[str, Any] = {}
+    for axis in "xyz":
+        holder = p.find(f"{axis}_location")
+        if holder is None or not _children(holder):
+            fn = Constant(0.0)
+        else:
+            fn = function_from_osim(find_osim_function(holder, r.where(holder)), r.where(holder))
+        coordinate = _coordinate_reference(r, p, (f"socket_{axis}_coordinate", f"{axis}_coordinate"), coordinates,
+                                           False)
+        if coordinate is None and not isinstance(fn, Constant):
+            r.fail(p, f"socket_{axis}_coordinate",
+                   f"a <{type(fn).__name__}> {axis}_location needs a coordinate (only a Constant needs none)")
+        fields[f"{axis}_location"] = fn
+        fields[f"{axis}_coordinate"] = coordinate
+    return PathPointSpec(name, body, location, kind="moving", frame=frame, **fields)
+
+
+def _geometry_path(r: _Osim, muscle, coordinates: set[str], wraps: dict[str, WrapSpec]
+                   ) -> tuple[tuple[PathPointSpec, ...], tuple[PathWrapSpec, ...]]:
+    path = muscle.find("GeometryPath")
+    if path is None:
+        holder = muscle.find("path")
+        path = holder.find("GeometryPath") if holder is not None else None
+        if holder is not None and path is None:
+            kinds = ", ".join(c.tag for c in _children(holder)) or "nothing"
+            r.fail(holder, (), f"unsupported path type ({kinds}); only GeometryPath is read")
+    if path is None:
+        r.fail(muscle, "GeometryPath", "a muscle needs a <GeometryPath>")
+    points_el = path.find("PathPointSet/objects")
+    points = []
+    for p in _children(points_el) if points_el is not None else []:
+        if p.tag not in ("PathPoint", "ConditionalPathPoint", "MovingPathPoint"):
+            r.fail(p, (), f"unsupported path point type <{p.tag}>; supported: PathPoint, ConditionalPathPoint, "
+                          "MovingPathPoint")
+        points.append(_path_point(r, p, coordinates))
+    if len(points) < 2:
+        r.fail(path, "PathPointSet", f"a muscle path needs at least 2 path points, got {len(points)}")
+    if sum(p.kind != "conditional" for p in points) < 2:
+        r.fail(path, "PathPointSet", "a muscle path needs at least 2 path points that are not ConditionalPathPoints")
+    wraps_el = path.find("PathWrapSet/objects")
+    path_wraps = []
+    n = len(points)
+    for w in _children(wraps_el) if wraps_el is not None else []:
+        if w.tag != "PathWrap":
+            r.fail(w, (), f"expected <PathWrap>, got <{w.tag}>")
+        name = r.text(w, "wrap_object") or ""
+        if name not in wraps:
+            ignored = [k for k in r.ignored_names.values() if name in k]
+            if ignored:  # the wrap object is of an unsupported type (already listed in the warning)
+                r.ignore("PathWraps over unsupported wrap objects", name)
+                continue
+            r.fail(w, "wrap_object", f"no wrap object named {name!r}" +
+                   (f"; wrap objects: {', '.join(sorted(wraps))}" if wraps else " (the model has none)"))
+        method = (r.text(w, "method") or "hybrid").strip().lower()
+        if method not in _WRAP_METHODS:
+            r.fail(w, "method", f"unknown wrap method {method!r}; expected one of {', '.join(_WRAP_METHODS)}")
+        raw = r.numbers(w, "range", 2, (-1.0, -1.0))
+        if any(v != int(v) for v in raw):
+            r.fail(w, "range", f"expected two integer path point numbers, got {list(raw)}")
+        start = 0 if raw[0] < 1 else int(raw[0]) - 1
+        end = n - 1 if raw[1] < 1 else int(raw[1]) - 1
+        if start > n - 1 or end > n - 1 or start >= end:
+            r.fail(w, "range", f"range {int(raw[0])} {int(raw[1])} does not select a path segment of the "
+                               f"{n} path points (1-based; -1 = first / last)")
+        span = None if (raw[0] < 1 and raw[1] < 1) else (start, end)
+        path_wraps.append(PathWrapSpec(name, span, method, w.get("name") or ""))
+    return tuple(points), tuple(path_wraps)
+
+
+def _muscle(r: _Osim, m, coordinates: set[str], wraps: dict[str, WrapSpec]) -> MuscleSpec:
+    name = m.get("name")
+    if not name:
+        r.fail(m, (), "muscle without a name")
+    values: dict[str, Any] = {}
+    for key, default, kind, unit in _MUSCLE_COMMON:
+        values[key] = _check_value(r, m, key, r.number(m, key, default, unit), kind)
+    for key, (source, default) in _MUSCLE_MAP[m.tag].items():
+        owner, _, tag = source.rpartition("/")
+        element = m.find(owner) if owner else m
+        value = default if element is None else r.number(element, tag, default)
+        values[key] = _check_value(r, element if element is not None else m, tag, value, _MUSCLE_CHECKS[key])
+    if m.tag == "DeGrooteFregly2016Muscle":
+        values["ignore_passive_fiber_force"] = r.boolean(m, "ignore_passive_fiber_force", False)
+    values["ignore_tendon_compliance"] = r.boolean(m, "ignore_tendon_compliance", False)
+    lo, hi = r.number(m, "min_control", 0.0), r.number(m, "max_control", 1.0)
+    if lo > hi:
+        r.fail(m, "min_control", f"min_control {lo} exceeds max_control {hi}")
+    points, path_wraps = _geometry_path(r, m, coordinates, wraps)
+    return MuscleSpec(name=name, type=m.tag, path_points=points, wraps=path_wraps, min_control=lo, max_control=hi,
+                      **values)
+
+
+def _coordinate_actuator(r: _Osim, a, coordinates: set[str]) -> CoordinateActuatorSpec:
+    name = a.get("name")
+    if not name:
+        r.fail(a, (), "actuator without a name")
+    coordinate = _coordinate_reference(r, a, ("coordinate", "socket_coordinate"), coordinates, True)
+    force = r.number(a, "optimal_force", 1.0, "N m or N")
+    if force <= 0:
+        r.fail(a, "optimal_force", f"expected a positive number, got {force}")
+    text = {k: (r.text(a, k) or "").strip().lower() for k in ("min_control", "max_control")}
+    bounds = []
+    for key, inf in (("min_control", -math.inf), ("max_control", math.inf)):
+        if text[key] in ("", "-inf", "inf", "+inf", "infinity", "-infinity", "nan"):
+            bounds.append(-math.inf if text[key].startswith("-") else (inf if text[key] == "" else math.inf))
+        else:
+            bounds.append(r.number(a, key))
+    if bounds[0] > bounds[1]:
+        r.fail(a, "min_control", f"min_control {bounds[0]} exceeds max_control {bounds[1]}")
+    return CoordinateActuatorSpec(name, coordinate, force, bounds[0], bounds[1])
+
+
+def _forces(r: _Osim, coordinates: set[str], wrap_objects: tuple[WrapSpec, ...]
+            ) -> tuple[tuple[MuscleSpec, ...], tuple[CoordinateActuatorSpec, ...]]:
+    wraps: dict[str, WrapSpec] = {}
+    for w in wrap_objects:
+        if w.name in wraps:
+            r.fail(None, f"bodyset/{w.body}/WrapObjectSet/{w.name}",
+                   f"duplicate wrap object name '{w.name}' (also on body '{wraps[w.name].body}')")
+        wraps[w.name] = w
+    elements = []
+    forces = r.model.find("ForceSet/objects")
+    elements += _children(forces) if forces is not None else []
+    components = r.model.find("components")
+    elements += _children(components) if components is not None else []
+    muscles, actuators = [], []
+    for e in elements:
+        if e.tag in _MUSCLES:
+            muscles.append(_muscle(r, e, coordinates, wraps))
+        elif e.tag == "CoordinateActuator":
+            actuators.append(_coordinate_actuator(r, e, coordinates))
+    for group in (muscles, actuators):
+        seen = set()
+        for x in group:
+            if x.name in seen:
+                r.fail(None, f"forceset/{x.name}", f"duplicate force name '{x.name}'")
+            seen.add(x.name)
+    return tuple(muscles), tuple(actuators)
+
+
+# ---------------------------------------------------------------------------------------------
+# Constraints
+# ---------------------------------------------------------------------------------------------
+def _couplers(r: _Osim, coordinates: set[str]) -> tuple[CouplerSpec, ...]:
+    """Enforced CoordinateCouplerConstraints with one independent coordinate, read as exact
+    coordinate maps ``dependent = scale * f(independent)`` (docs/coupled_joints.md)."""
+    objects = r.model.find("ConstraintSet/objects")
+    out = []
+    for c in _children(objects) if objects is not None else []:
+        if c.tag != "CoordinateCouplerConstraint" or not r.boolean(c, "isEnforced", True):
+            continue
+        name = c.get("name") or "coupler"
+        independent = (r.text(c, "independent_coordinate_names") or "").split()
+        dependent = (r.text(c, "dependent_coordinate_name") or "").strip()
+        if len(independent) != 1:
+            r.fail(c, "independent_coordinate_names", f"a coupler with {len(independent)} independent coordinates "
+                                                     "is not supported (one is)")
+        for tag, coord in (("independent_coordinate_names", independent[0]), ("dependent_coordinate_name", dependent)):
+            if coord not in coordinates:
+                r.fail(c, tag, f"unknown coordinate '{coord}'")
+        fn_parent = c.find("coupled_coordinates_function")
+        if fn_parent is None:
+            r.fail(c, "coupled_coordinates_function", "missing the coupling function")
+        fn = function_from_osim(find_osim_function(fn_parent, r.where(c, "coupled_coordinates_function")),
+                                r.where(c, "coupled_coordinates_function"))
+        out.append(CouplerSpec(name, dependent, independent[0], fn, r.number(c, "scale_factor", 1.0)))
+    return tuple(out)
+
+
+# ---------------------------------------------------------------------------------------------
 # Unsupported parts
 # ---------------------------------------------------------------------------------------------
 def _collect_ignored(r: _Osim) -> None:
@@ -653,6 +977,8 @@ def _collect_ignored(r: _Osim) -> None:
         for element in _children(objects) if objects is not None else []:
             if set_tag in ("ForceSet", "ComponentSet") and element.tag in _READ_COMPONENTS:
                 continue
+            if element.tag == "CoordinateCouplerConstraint" and r.boolean(element, "isEnforced", True):
+                continue  # read by _couplers
             r.ignore(element.tag, element.get("name"))
     components = r.model.find("components")
     for element in _children(components) if components is not None else []:
@@ -719,12 +1045,17 @@ def load_osim(path: str | Path) -> ModelSpec:
     joint_by_child = {j.child: j for j in joints}
     points = _markers(r)
     half_spaces, spheres = _contact(r)
+    wrap_objects = _wrap_objects(r)
+    coordinate_names = {c.name for j in joints for c in j.coordinates}
+    muscles, actuators = _forces(r, coordinate_names, wrap_objects)
+    couplers = _couplers(r, coordinate_names)
     _collect_ignored(r)
     name = r.model.get("name") or path.stem
     name = name[:-5] if name.lower().endswith(".osim") else name
     spec = ModelSpec(name=name, bodies=tuple(body_by_name[b] for b in order),
                      joints=tuple(joint_by_child[b] for b in order), points=points,
-                     half_spaces=half_spaces, contact_spheres=spheres, gravity=gravity, source=str(path))
+                     half_spaces=half_spaces, contact_spheres=spheres, gravity=gravity, source=str(path),
+                     muscles=muscles, wrap_objects=wrap_objects, actuators=actuators, couplers=couplers)
     check_unique_names(spec)
     _warn_ignored(r)
     return spec

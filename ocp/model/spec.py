@@ -180,10 +180,10 @@ class ModelSpec:
     contact_spheres: tuple[ContactSphereSpec, ...] = ()
     gravity: tuple[float, float, float] = (0.0, -9.80665, 0.0)
     source: str = ""  # file the model came from, for messages
-    muscles: tuple["MuscleSpec", ...] = ()
-    wrap_objects: tuple["WrapSpec", ...] = ()
-    actuators: tuple["CoordinateActuatorSpec", ...] = ()  # OpenSim CoordinateActuators
-    couplers: tuple["CouplerSpec", ...] = ()  # dependent coordinates (CoordinateCouplerConstraint)
+    muscles: tuple[MuscleSpec, ...] = ()
+    wrap_objects: tuple[WrapSpec, ...] = ()
+    actuators: tuple[CoordinateActuatorSpec, ...] = ()  # OpenSim CoordinateActuators
+    couplers: tuple[CouplerSpec, ...] = ()  # dependent coordinates (CoordinateCouplerConstraint)
 
     @property
     def coordinates(self) -> tuple[CoordinateSpec, ...]:

@@ -30,6 +30,8 @@ Conventions reconciled in the OpenSim script:
 """
 from __future__ import annotations
 
+import dataclasses
+
 import importlib.util
 import json
 import subprocess
@@ -285,7 +287,9 @@ def reference(tmp_path_factory) -> dict:
     assert proc.returncode == 0, proc.stderr[-4000:]
     results = json.loads(proc.stdout.rsplit("@@JSON@@", 1)[1])
     for name, path in paths.items():
-        results[name]["skeleton"] = Skeleton(_load(Path(path)))
+        # the couplers removed: every coordinate free, as in these OpenSim samples (which set
+        # each coordinate without assembling); the coupled skeleton is tested further below
+        results[name]["skeleton"] = Skeleton(dataclasses.replace(_load(Path(path)), couplers=()))
     return results
 
 
@@ -399,28 +403,38 @@ def test_inverse_dynamics_matches_opensim(reference, name):
 
 # ------------------------------------------------------------------------------ reading
 def test_shipped_models_load_through_load_model():
-    with pytest.warns(UnsupportedOsimWarning):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnsupportedOsimWarning)  # everything in it is read now
         spec = load_model(ROOT / "models" / "opensim" / "gait10dof18musc.osim")
     assert spec.name == "gait10dof18musc"
     assert [b.name for b in spec.bodies][:3] == ["pelvis", "femur_r", "tibia_r"]
     assert len(spec.coordinates) == 10
 
 
-@pytest.mark.parametrize("name, expected", [
-    ("2D_gait", ["18 muscles (DeGrooteFregly2016Muscle)", "1 CoordinateActuator (lumbarAct)"]),
-    ("gait10dof18musc", ["18 muscles (Millard2012EquilibriumMuscle)"]),
-    ("squatToStand_3dof9musc", ["9 muscles (Millard2012EquilibriumMuscle)", "25 wrap objects",
-                                "1 CoordinateCouplerConstraint (patellofemoral_knee_angle_r_con)"]),
-    ("arm26", ["6 muscles (Thelen2003Muscle)", "4 wrap objects"]),
-])
-def test_one_warning_lists_ignored_elements(name, expected):
+@pytest.mark.parametrize("name", [*SHIPPED, "gait2354_simbody"])
+def test_shipped_models_are_read_completely(name):
+    """Muscles, wraps, actuators, contacts and couplers are all read: no warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnsupportedOsimWarning)
+        spec = load_osim(ROOT / "models" / "opensim" / f"{name}.osim")
+    if name == "squatToStand_3dof9musc":
+        assert [(c.dependent, c.independent) for c in spec.couplers] == [("knee_angle_r_beta", "knee_angle_r")]
+
+
+def test_one_warning_lists_the_ignored_elements(tmp_path):
+    text = _MINIMAL.format(joint=_CUSTOM).replace("  </Model>", """    <ForceSet><objects>
+      <PrescribedForce name="push" /><PrescribedForce name="pull" /><ExpressionBasedBushingForce name="b" />
+    </objects></ForceSet>
+    <ConstraintSet><objects><WeldConstraint name="weld" /></objects></ConstraintSet>
+  </Model>""")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        load_osim(ROOT / "models" / "opensim" / f"{name}.osim")
+        load_osim(_write(tmp_path, text))
     ours = [w for w in caught if issubclass(w.category, UnsupportedOsimWarning)]
     assert len(ours) == 1
-    for text in expected:
-        assert text in str(ours[0].message)
+    message = str(ours[0].message)
+    for text in ("2 PrescribedForce (push, pull)", "1 ExpressionBasedBushingForce (b)", "1 WeldConstraint (weld)"):
+        assert text in message
 
 
 @pytest.mark.parametrize("name", SHIPPED)

@@ -1,0 +1,548 @@
+"""Muscle paths (ocp.model.paths) and .osim muscles against OpenSim 4.6.
+
+For the four shipped OpenSim models, at 25 random poses within the coordinate ranges (and random
+speeds), every muscle's muscle–tendon length (``Muscle::getLength``), lengthening speed
+(``getLengtheningSpeed``) and moment arm about every coordinate (``computeMomentArm``) is
+compared with sinew's ``MusclePaths``. The tolerance is 1e-4 m (0.1 mm) for lengths and moment
+arms, except for the muscles listed in the deviation table of ``docs/paths.md``, whose documented
+bounds are asserted (and must stay below 2 mm, except the two rows where OpenSim's own result is
+inconsistent; those are backed by single-wrap comparisons below). Speeds must agree within the
+moment-arm bound times the 1-norm of the speeds.
+
+* Poses within a ConditionalPathPoint's switch band (``CONDITIONAL_WIDTH`` of a range end) are
+  resampled: there OpenSim's length jumps and sinew's smooth gate deliberately differs;
+  ``test_conditional_switch_band`` checks that band against its bound.
+* ``squatToStand_3dof9musc``: ``knee_angle_r_beta`` (the patella) follows ``knee_angle_r``
+  through a CoordinateCouplerConstraint. Both tools use consistent poses: sinew's Skeleton treats
+  the coupler as a coordinate map (added here if the .osim reader does not produce it) and the
+  OpenSim coordinates are set to the same values (``beta = -knee``), with the constraint enforced,
+  so OpenSim's moment arm about ``knee_angle_r`` includes the patella's motion (its
+  ``MomentArmSolver`` coupling vector), as sinew's total derivative does.
+* Equilibrium: for the 18 DeGrooteFregly2016Muscles of 2D_gait (tendons made compliant in
+  OpenSim), fibre length and tendon force from sinew's equilibrium (``MuscleSet`` implicit
+  residual solved at sinew's path length and speed) equal OpenSim's
+  ``computeInitialFiberEquilibrium`` at 25 (q, speed, activation) states to 1e-6 relative.
+
+OpenSim runs in a subprocess (its wheel bundles a libcasadi that clashes with casadi's); the
+OpenSim parts are skipped when ``importlib.util.find_spec("opensim") is None``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import json
+import re
+import subprocess
+import sys
+import textwrap
+import warnings
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from ocp.errors import InputError
+from ocp.model import load_model
+from ocp.model.functions import Linear
+from ocp.model.muscles import MuscleSet
+from ocp.model.osim import UnsupportedOsimWarning, load_osim
+from ocp.model.paths import (
+    CONDITIONAL_TOLERANCE,
+    CONDITIONAL_WIDTH,
+    MusclePaths,
+    fit_polynomial_paths,
+    muscle_parameters,
+)
+from ocp.model.skeleton import Skeleton
+from ocp.model.spec import CouplerSpec
+
+ROOT = Path(__file__).resolve().parents[2]
+MODELS = ["2D_gait", "gait10dof18musc", "arm26", "squatToStand_3dof9musc"]
+N_POSES = 25
+TOL = 1e-4  # m, lengths and moment arms
+#: Muscles whose deviation from OpenSim comes from OpenSim's own multi-wrap / ellipsoid algorithm
+#: (documented in docs/paths.md, allowed above 2 mm, and checked wrap by wrap below).
+OPENSIM_ALGORITHM = {("arm26", "TRIlong"), ("squatToStand_3dof9musc", "med_gas_r")}
+#: (label, model, muscle, path wraps to keep): single-wrap variants of those muscles.
+SINGLE_WRAPS = [("squat_shank", "squatToStand_3dof9musc", "med_gas_r", ["pathwrap"]),
+                ("squat_condyles", "squatToStand_3dof9musc", "med_gas_r", ["pathwrap_0"])]
+
+HAVE_OPENSIM = importlib.util.find_spec("opensim") is not None
+needs_opensim = pytest.mark.skipif(not HAVE_OPENSIM, reason="opensim is not installed")
+
+# Reads {"jobs": [{"name", "path", "poses": [{"q", "v", "activation"?}], "enforce_constraints",
+# "compliant_tendons"}]} on stdin; prints {"version", "models": {name: [per pose results]}}.
+OPENSIM_SCRIPT = textwrap.dedent(
+    r"""
+    import json, sys
+    import opensim as osim
+
+    osim.Logger.setLevelString("off")
+    request = json.load(sys.stdin)
+    out = {"version": osim.GetVersion(), "models": {}}
+    for job in request["jobs"]:
+        model = osim.Model(job["path"])
+        for c in model.getConstraintSet():
+            c.set_isEnforced(bool(job.get("enforce_constraints", False)))
+        model.finalizeFromProperties()
+        muscles = [osim.Muscle.safeDownCast(c) for c in model.getComponentsList()]
+        muscles = [m for m in muscles if m is not None]
+        if job.get("compliant_tendons"):
+            for m in muscles:
+                m.set_ignore_tendon_compliance(False)
+        state = model.initSystem()
+        coords = model.getCoordinateSet()
+        results = []
+        for pose in job["poses"]:
+            for c in coords:
+                c.setValue(state, pose["q"][c.getName()], False)
+                c.setSpeedValue(state, pose["v"].get(c.getName(), 0.0))
+            model.realizeVelocity(state)
+            r = {"length": {}, "speed": {}, "moment_arm": {}}
+            for m in muscles:
+                n = m.getName()
+                r["length"][n] = m.getLength(state)
+                r["speed"][n] = m.getLengtheningSpeed(state)
+                r["moment_arm"][n] = {c.getName(): m.computeMomentArm(state, c) for c in coords}
+            if "activation" in pose:
+                for m in muscles:
+                    m.setActivation(state, pose["activation"][m.getName()])
+                model.realizeVelocity(state)
+                solved = {}
+                for m in muscles:
+                    try:
+                        osim.DeGrooteFregly2016Muscle.safeDownCast(m).computeInitialFiberEquilibrium(state)
+                        solved[m.getName()] = True
+                    except RuntimeError:  # no root in [0, 5] ("same sign at bounds")
+                        solved[m.getName()] = False
+                model.realizeDynamics(state)
+                r["fiber_length"] = {m.getName(): m.getFiberLength(state) if solved[m.getName()] else None
+                                     for m in muscles}
+                r["tendon_force"] = {m.getName(): m.getTendonForce(state) if solved[m.getName()] else None
+                                     for m in muscles}
+            results.append(r)
+        out["models"][job["name"]] = results
+    print("@@JSON@@")
+    json.dump(out, sys.stdout)
+    """
+)
+
+
+# ---------------------------------------------------------------------------------------------
+# Models and poses
+# ---------------------------------------------------------------------------------------------
+def _load(path) -> object:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnsupportedOsimWarning)
+        spec = load_osim(path)
+    names = {c.name for c in spec.coordinates}
+    if "knee_angle_r_beta" in names and not spec.couplers:  # squatToStand: the patella follows the knee
+        spec = dataclasses.replace(spec, couplers=(
+            CouplerSpec("patellofemoral_knee_angle_r_con", "knee_angle_r_beta", "knee_angle_r", Linear(-1.0, 0.0)),))
+    return spec
+
+
+def _in_switch_band(paths: MusclePaths, q: np.ndarray) -> bool:
+    """True if a conditional point's coordinate is within 2 gate half-widths of a range end."""
+    for m in paths.muscles:
+        for p in m.path_points:
+            if p.kind == "conditional":
+                qc = float(paths.coordinate_value(p.coordinate, q))
+                w = paths._width[p.coordinate]
+                if min(abs(qc - p.range[0]), abs(qc - p.range[1])) < 2 * w + CONDITIONAL_TOLERANCE:
+                    return True
+    return False
+
+
+def _opensim_values(paths: MusclePaths, q: np.ndarray, v: np.ndarray) -> tuple[dict, dict]:
+    """All model coordinates (dependent ones from the couplers) and their speeds, by name."""
+    qs, vs = ca.SX.sym("q", paths.n_q), ca.SX.sym("v", paths.n_q)
+    names = [c.name for c in paths.skeleton.spec.coordinates]
+    values = ca.vertcat(*[paths.coordinate_value(n, qs) for n in names])
+    f = ca.Function("f", [qs, vs], [values, ca.jtimes(values, qs, vs)])
+    x, xd = (np.array(a).ravel() for a in f(q, v))
+    return dict(zip(names, x.tolist())), dict(zip(names, xd.tolist()))
+
+
+def _poses(paths: MusclePaths, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    coords = paths.skeleton.coordinates
+    out = []
+    while len(out) < N_POSES:
+        q = np.array([rng.uniform(*c.range) for c in coords])
+        v = rng.normal(size=len(coords))
+        if not _in_switch_band(paths, q):
+            out.append((q, v))
+    return out
+
+
+def _strip_wraps(model: str, muscle: str, keep: list[str], path: Path) -> Path:
+    """A copy of a shipped model whose muscle keeps only the named PathWraps."""
+    text = (ROOT / "models" / "opensim" / f"{model}.osim").read_text()
+    start = text.index(f'name="{muscle}"')
+    end = text.index("</PathWrapSet>", start)
+    block = text[start:end]
+    for name in re.findall(r'<PathWrap name="([^"]+)">', block):
+        if name not in keep:
+            i = block.index(f'<PathWrap name="{name}">')
+            block = block[:i] + block[block.index("</PathWrap>", i) + len("</PathWrap>"):]
+    path.write_text(text[:start] + block + text[end:])
+    return path
+
+
+def _documented_deviations() -> dict[tuple[str, str], tuple[float, float]]:
+    """{(model, muscle): (length mm, moment arm mm)} from the table in docs/paths.md."""
+    text = (ROOT / "docs" / "paths.md").read_text()
+    table = text.split("<!-- deviations: begin -->")[1].split("<!-- deviations: end -->")[0]
+    out = {}
+    for line in table.strip().splitlines()[2:]:
+        cells = [c.strip().strip("`") for c in line.strip().strip("|").split("|")]
+        out[(cells[0], cells[1])] = (float(cells[2]), float(cells[3]))
+    return out
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> dict:
+    """sinew paths and poses for each model (and single-wrap variants) and OpenSim's results."""
+    if not HAVE_OPENSIM:
+        pytest.skip("opensim is not installed")
+    return build_reference(tmp_path_factory.mktemp("paths"))
+
+
+def build_reference(tmp: Path) -> dict:
+    cases = {name: ROOT / "models" / "opensim" / f"{name}.osim" for name in MODELS}
+    for label, model, muscle, keep in SINGLE_WRAPS:
+        cases[label] = _strip_wraps(model, muscle, keep, tmp / f"{label}.osim")
+    built, jobs = {}, []
+    for k, (name, path) in enumerate(cases.items()):
+        spec = _load(path)
+        paths = MusclePaths(Skeleton(spec))
+        poses = _poses(paths, seed=100 + (k if name in MODELS else MODELS.index(
+            next(m for lbl, m, *_ in SINGLE_WRAPS if lbl == name))))
+        job_poses = []
+        for q, v in poses:
+            qd, vd = _opensim_values(paths, q, v)
+            job_poses.append({"q": qd, "v": vd})
+        built[name] = (spec, paths, poses)
+        jobs.append({"name": name, "path": str(path), "poses": job_poses, "enforce_constraints": bool(spec.couplers)})
+    # Equilibrium states for 2D_gait: random poses, speeds and activations, compliant tendons.
+    spec, paths, poses = built["2D_gait"]
+    rng = np.random.default_rng(7)
+    states = []
+    for q, v in _poses(paths, seed=8):
+        a = rng.uniform(0.01, 1.0, paths.n_muscles)
+        states.append((q, 0.3 * v, a))
+    job_poses = []
+    for q, v, a in states:
+        qd, vd = _opensim_values(paths, q, v)
+        job_poses.append({"q": qd, "v": vd, "activation": dict(zip(paths.names, a.tolist()))})
+    jobs.append({"name": "equilibrium", "path": str(cases["2D_gait"]), "poses": job_poses,
+                 "compliant_tendons": True})
+    proc = subprocess.run([sys.executable, "-c", OPENSIM_SCRIPT], input=json.dumps({"jobs": jobs}),
+                          capture_output=True, text=True, check=False, timeout=600)
+    if proc.returncode != 0:
+        if "ImportError" in proc.stderr or "ModuleNotFoundError" in proc.stderr:
+            pytest.skip(f"opensim cannot be imported: {proc.stderr.strip().splitlines()[-1]}")
+        raise RuntimeError(f"OpenSim reference script failed:\n{proc.stderr}")
+    out = json.loads(proc.stdout.split("@@JSON@@", 1)[1])
+    return {"version": out["version"], "built": built, "osim": out["models"], "states": states}
+
+
+def _deviations(reference, name: str) -> dict[str, dict[str, float]]:
+    """Per muscle: max |length error| (m), |moment arm error| (m), |speed error| / ||v||_1."""
+    _, paths, poses = reference["built"][name]
+    out = {m: {"length": 0.0, "moment_arm": 0.0, "speed": 0.0} for m in paths.names}
+    for (q, v), r in zip(poses, reference["osim"][name]):
+        L = np.array(paths.lengths(q)).ravel()
+        V = np.array(paths.speeds(q, v)).ravel()
+        R = np.array(paths.moment_arms(q))
+        for i, m in enumerate(paths.names):
+            d = out[m]
+            d["length"] = max(d["length"], abs(L[i] - r["length"][m]))
+            d["speed"] = max(d["speed"], abs(V[i] - r["speed"][m]) / np.abs(v).sum())
+            d["moment_arm"] = max(d["moment_arm"], max(abs(R[i, j] - r["moment_arm"][m][c])
+                                                       for j, c in enumerate(paths.coordinate_names)))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Cross-validation against OpenSim
+# ---------------------------------------------------------------------------------------------
+@needs_opensim
+def test_opensim_version(reference):
+    assert reference["version"].startswith("4.6")
+
+
+@needs_opensim
+@pytest.mark.parametrize("model", MODELS)
+def test_paths_match_opensim(reference, model):
+    documented = _documented_deviations()
+    measured = _deviations(reference, model)
+    failures = []
+    for muscle, d in measured.items():
+        length_mm, arm_mm = documented.get((model, muscle), (TOL * 1e3, TOL * 1e3))
+        if (model, muscle) in documented and (model, muscle) not in OPENSIM_ALGORITHM:
+            assert length_mm < 2.0 and arm_mm < 2.0, f"{model}/{muscle}: documented bound is not below 2 mm"
+        bound_speed = max(arm_mm, length_mm) * 1e-3
+        if d["length"] > length_mm * 1e-3 or d["moment_arm"] > arm_mm * 1e-3 or d["speed"] > bound_speed:
+            failures.append(f"{muscle}: length {d['length'] * 1e3:.4f} mm (bound {length_mm}), moment arm "
+                            f"{d['moment_arm'] * 1e3:.4f} mm (bound {arm_mm}), speed/|v|_1 {d['speed'] * 1e3:.4f} mm")
+    assert not failures, f"{model}: " + "; ".join(failures)
+
+
+@needs_opensim
+def test_documented_deviations_are_current(reference):
+    """Every row of the docs table is needed (the deviation exceeds 0.1 mm) and not loose by more
+    than a factor 3, so the table stays a description of the measured errors."""
+    documented = _documented_deviations()
+    measured = {(model, m): d for model in MODELS for m, d in _deviations(reference, model).items()}
+    for key, (length_mm, arm_mm) in documented.items():
+        d = measured[key]
+        assert max(d["length"], d["moment_arm"]) > TOL, f"{key}: within 0.1 mm, remove it from docs/paths.md"
+        assert d["length"] * 1e3 > length_mm / 3 or length_mm <= 0.1, f"{key}: length bound {length_mm} mm is loose"
+        assert d["moment_arm"] * 1e3 > arm_mm / 3 or arm_mm <= 0.1, f"{key}: moment-arm bound {arm_mm} mm is loose"
+
+
+@needs_opensim
+@pytest.mark.parametrize("label", [s[0] for s in SINGLE_WRAPS])
+def test_single_wraps_match_opensim(reference, label):
+    """The muscles whose OpenSim multi-wrap result is inconsistent agree wrap by wrap."""
+    muscle = next(m for lbl, _, m, _ in SINGLE_WRAPS if lbl == label)
+    d = _deviations(reference, label)[muscle]
+    assert d["length"] < TOL and d["moment_arm"] < 1e-3, d
+
+
+@needs_opensim
+def test_opensim_two_wrap_path_is_not_taut(reference):
+    """A taut path over two obstacles is at least as long as over either one. sinew's is; OpenSim's
+    med_gas_r over both cylinders is shorter than its own path over one of them at some poses (its
+    iteration stops when the length changes by < 0.5 mm), which is the documented deviation."""
+    _, paths, poses = reference["built"]["squatToStand_3dof9musc"]
+    i = paths.names.index("med_gas_r")
+    shorter = 0
+    for k, (q, _) in enumerate(poses):
+        sinew = float(np.array(paths.lengths(q)).ravel()[i])
+        singles = []
+        for label in ("squat_shank", "squat_condyles"):
+            single_paths = reference["built"][label][1]
+            singles.append((float(np.array(single_paths.lengths(q)).ravel()[i]),
+                            reference["osim"][label][k]["length"]["med_gas_r"]))
+        assert sinew >= max(s for s, _ in singles) - 1e-9
+        both = reference["osim"]["squatToStand_3dof9musc"][k]["length"]["med_gas_r"]
+        shorter += both < max(o for _, o in singles) - 1e-3
+    assert shorter > 0
+
+
+@needs_opensim
+def test_wrapped_moment_arms_are_opensim_length_derivatives(reference):
+    """Where sinew's moment arms of wrapped muscles differ from OpenSim's computeMomentArm, they
+    agree with the derivative of OpenSim's own length (central differences of getLength):
+    OpenSim's moment arm (from the path's force directions) is not -dl/dq of its wrapped paths."""
+    cases = {"squatToStand_3dof9musc": ["glut_max2_r"], "arm26": ["BIClong", "BRA"]}
+    h = 1e-6
+    for model, muscles in cases.items():
+        spec, paths, poses = reference["built"][model]
+        for muscle in muscles:
+            i = paths.names.index(muscle)
+            errors = [np.abs(np.array(paths.moment_arms(q))[i] - np.array(
+                [r["moment_arm"][muscle][c] for c in paths.coordinate_names])).max()
+                for (q, _), r in zip(poses, reference["osim"][model])]
+            q = poses[int(np.argmax(errors))][0]
+            job_poses = []
+            for j in range(paths.n_q):
+                for sign in (1, -1):
+                    qq = q.copy()
+                    qq[j] += sign * h
+                    qd, vd = _opensim_values(paths, qq, np.zeros(paths.n_q))
+                    job_poses.append({"q": qd, "v": vd})
+            job = {"name": "fd", "path": str(ROOT / "models" / "opensim" / f"{model}.osim"), "poses": job_poses,
+                   "enforce_constraints": bool(spec.couplers)}
+            proc = subprocess.run([sys.executable, "-c", OPENSIM_SCRIPT], input=json.dumps({"jobs": [job]}),
+                                  capture_output=True, text=True, check=True, timeout=300)
+            out = json.loads(proc.stdout.split("@@JSON@@", 1)[1])["models"]["fd"]
+            fd = np.array([-(out[2 * j]["length"][muscle] - out[2 * j + 1]["length"][muscle]) / (2 * h)
+                           for j in range(paths.n_q)])
+            assert max(errors) > 1e-4  # the case is a documented one
+            assert np.abs(np.array(paths.moment_arms(q))[i] - fd).max() < 1e-4, (model, muscle)
+
+
+@needs_opensim
+def test_equilibrium_matches_opensim(reference):
+    spec, paths, _ = reference["built"]["2D_gait"]
+    params = muscle_parameters(spec)
+    worst, compared = 0.0, 0
+    for (q, v, a), r in zip(reference["states"], reference["osim"]["equilibrium"]):
+        lengths = np.array(paths.lengths(q)).ravel()
+        speeds = np.array(paths.speeds(q, v)).ravel()
+        for i, m in enumerate(paths.names):
+            one = MuscleSet(params.subset([m]))
+            try:
+                ft = one.equilibrium_norm_tendon_force(a[i], lengths[i], speeds[i])
+            except ValueError:  # no root in [0, 5]: OpenSim must fail too
+                assert r["tendon_force"][m] is None, (m, r["tendon_force"][m])
+                continue
+            assert r["tendon_force"][m] is not None, m
+            out = dict(zip(one.implicit_outputs.name_out(), one.implicit_outputs(a[i], lengths[i], speeds[i], ft, 0)))
+            fiber, force = float(out["fiber_length"]), float(out["tendon_force"])
+            worst = max(worst, abs(fiber / r["fiber_length"][m] - 1),
+                        abs(force - r["tendon_force"][m]) / max(abs(r["tendon_force"][m]), 1e-3))
+            compared += 1
+    assert compared > 0.9 * len(reference["states"]) * paths.n_muscles
+    assert worst < 1e-6, worst
+
+
+@needs_opensim
+def test_conditional_switch_band(tmp_path):
+    """Within the switch band of a ConditionalPathPoint the smooth gate differs from OpenSim's
+    step by at most half the length jump at the switch; two half-widths away it is exact."""
+    spec = _load(ROOT / "models" / "opensim" / "2D_gait.osim")
+    paths = MusclePaths(Skeleton(spec))
+    index = {n: i for i, n in enumerate(paths.coordinate_names)}
+    ranges = {c.name: c.range for c in paths.skeleton.coordinates}
+    cases = []
+    for m in spec.muscles:
+        for p in m.path_points:
+            if p.kind != "conditional":
+                continue
+            for end, sign in ((p.range[0] - CONDITIONAL_TOLERANCE, -1), (p.range[1] + CONDITIONAL_TOLERANCE, 1)):
+                lo, hi = ranges[p.coordinate]
+                w = CONDITIONAL_WIDTH["rotational"]
+                if lo + 3 * w < end < hi - 3 * w:
+                    for offset in (-2.5 * w, -1e-7, 0.0, 1e-7, 0.3 * w, 2.5 * w):
+                        q = paths.skeleton.default_q.copy()
+                        q[index[p.coordinate]] = end + offset
+                        cases.append((m.name, end, offset, q))
+    assert cases
+    poses = []
+    for _, _, _, q in cases:
+        qd, vd = _opensim_values(paths, q, np.zeros(paths.n_q))
+        poses.append({"q": qd, "v": vd})
+    job = {"name": "band", "path": str(ROOT / "models" / "opensim" / "2D_gait.osim"), "poses": poses}
+    proc = subprocess.run([sys.executable, "-c", OPENSIM_SCRIPT], input=json.dumps({"jobs": [job]}),
+                          capture_output=True, text=True, check=True, timeout=300)
+    osim = json.loads(proc.stdout.split("@@JSON@@", 1)[1])["models"]["band"]
+    by_switch: dict = {}
+    for (muscle, end, offset, q), r in zip(cases, osim):
+        by_switch.setdefault((muscle, end), {})[offset] = (float(paths.lengths(q)[paths.names.index(muscle)]),
+                                                         r["length"][muscle])
+    for (muscle, end), values in by_switch.items():
+        jump = abs(values[1e-7][1] - values[-1e-7][1])
+        for offset, (sinew, opensim) in values.items():
+            bound = 1e-9 if abs(offset) > 2 * CONDITIONAL_WIDTH["rotational"] else 0.5 * jump + 1e-7
+            assert abs(sinew - opensim) <= bound, (muscle, end, offset, sinew - opensim, jump)
+
+
+# ---------------------------------------------------------------------------------------------
+# Without OpenSim: reading, API, surrogate
+# ---------------------------------------------------------------------------------------------
+def test_osim_muscles_are_read():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnsupportedOsimWarning)  # muscles no longer "ignored"
+        gait = load_model(ROOT / "models" / "opensim" / "2D_gait.osim")
+        arm = load_model(ROOT / "models" / "opensim" / "arm26.osim")
+    assert len(gait.muscles) == 18 and {m.type for m in gait.muscles} == {"DeGrooteFregly2016Muscle"}
+    ham = gait.muscles[0]
+    assert (ham.name, ham.max_isometric_force, ham.fiber_damping, ham.ignore_tendon_compliance) == \
+        ("hamstrings_r", 2700.0, 0.01, True)
+    kinds = {p.kind for m in gait.muscles for p in m.path_points}
+    assert kinds == {"fixed", "conditional", "moving"}
+    assert [(a.name, a.coordinate, a.optimal_force, a.min_control, a.max_control) for a in gait.actuators] == \
+        [("lumbarAct", "lumbar", 1.0, -150.0, 150.0)]
+    tri = next(m for m in arm.muscles if m.name == "TRIlong")
+    assert tri.type == "Thelen2003Muscle"
+    assert tri.tendon_strain_at_one_norm_force == 0.033  # FmaxTendonStrain
+    assert tri.passive_fiber_strain_at_one_norm_force == 0.6  # FmaxMuscleStrain
+    assert [w.wrap_object for w in tri.wraps] == ["TRI", "TRIlonghh", "TRIlongglen"]
+    bic = next(m for m in arm.muscles if m.name == "BIClong")
+    assert bic.wraps[0].range == (1, 2)  # OpenSim's "2 3", 0-based
+    wraps = {w.name: w for w in arm.wrap_objects}
+    assert wraps["TRIlonghh"].type == "ellipsoid" and wraps["TRIlonghh"].dimensions == (0.035, 0.02, 0.02)
+    assert wraps["TRI"].radius == 0.016 and wraps["TRI"].length == 0.05 and wraps["TRI"].quadrant == "all"
+    assert wraps["BIClonghh"].quadrant == "-y"
+    millard = load_model(ROOT / "models" / "opensim" / "gait10dof18musc.osim").muscles[0]
+    assert (millard.type, millard.passive_fiber_strain_at_one_norm_force, millard.fiber_damping,
+            millard.activation_time_constant) == ("Millard2012EquilibriumMuscle", 0.7, 0.1, 0.01)
+    for name in MODELS:  # every mapped parameter set is valid for sinew's muscle model
+        assert muscle_parameters(load_model(ROOT / "models" / "opensim" / f"{name}.osim")).n_muscles > 0
+
+
+def _edit(tmp_path: Path, model: str, old: str, new: str, count: int = 1) -> Path:
+    text = (ROOT / "models" / "opensim" / f"{model}.osim").read_text()
+    assert old in text, old
+    path = tmp_path / f"{model}.osim"
+    path.write_text(text.replace(old, new, count))
+    return path
+
+
+@pytest.mark.parametrize("model, old, new, where, message", [
+    ("2D_gait", "<max_isometric_force>2700</max_isometric_force>", "<max_isometric_force>-1</max_isometric_force>",
+     "/hamstrings_r/max_isometric_force", "positive"),
+    ("2D_gait", "<tendon_slack_length>0.326177319201692</tendon_slack_length>",
+     "<tendon_slack_length>0</tendon_slack_length>", "/hamstrings_r/tendon_slack_length", "positive"),
+    ("2D_gait", "<socket_parent_frame>/bodyset/tibia_r</socket_parent_frame>",
+     "<socket_parent_frame>/bodyset/tibia_x</socket_parent_frame>", "bifemlh_r-P2/socket_parent_frame",
+     "no component"),
+    ("2D_gait", "<socket_coordinate>/jointset/hip_r/hip_flexion_r</socket_coordinate>",
+     "<socket_coordinate>/jointset/hip_r/hip_flexion_q</socket_coordinate>", "psoas_r-P3/socket_coordinate",
+     "unknown coordinate"),
+    ("arm26", "<wrap_object>TRI</wrap_object>", "<wrap_object>TRX</wrap_object>", "wrap_object",
+     "no wrap object named 'TRX'"),
+    ("arm26", "<range>2 3</range>", "<range>3 2</range>", "range", "does not select"),
+    ("arm26", "<radius>0.016</radius>", "<radius>-0.016</radius>", "/TRI/radius", "positive"),
+    ("2D_gait", "<coordinate>lumbar</coordinate>", "<coordinate>lumbago</coordinate>", "/lumbarAct/coordinate",
+     "unknown coordinate"),
+])
+def test_bad_muscle_input(tmp_path, model, old, new, where, message):
+    path = _edit(tmp_path, model, old, new)
+    with pytest.raises(InputError) as info, warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnsupportedOsimWarning)
+        load_osim(path)
+    assert str(info.value).startswith(f"{path}: ") and where in str(info.value) and message in str(info.value), \
+        str(info.value)
+
+
+def test_unsupported_wrap_object_is_warned(tmp_path):
+    text = (ROOT / "models" / "opensim" / "arm26.osim").read_text()
+    start = text.index('<WrapCylinder name="TRI">')
+    end = text.index("</WrapCylinder>", start)
+    text = (text[:start] + '<WrapDoubleCylinderObst name="TRI">' + text[start + len('<WrapCylinder name="TRI">'):end]
+            + "</WrapDoubleCylinderObst>" + text[end + len("</WrapCylinder>"):])
+    path = tmp_path / "arm26.osim"
+    path.write_text(text)
+    with pytest.warns(UnsupportedOsimWarning, match="WrapDoubleCylinderObst"):
+        spec = load_osim(path)
+    assert "TRI" not in {w.name for w in spec.wrap_objects}
+    assert "TRI" not in [w.wrap_object for m in spec.muscles for w in m.wraps]
+
+
+def test_moment_arms_and_speeds_are_derivatives():
+    spec = _load(ROOT / "models" / "opensim" / "arm26.osim")
+    paths = MusclePaths(Skeleton(spec))
+    rng = np.random.default_rng(3)
+    q = np.array([rng.uniform(*c.range) for c in paths.skeleton.coordinates])
+    v = rng.normal(size=paths.n_q)
+    h = 1e-6
+    fd = np.column_stack([(np.array(paths.lengths(q + h * e)) - np.array(paths.lengths(q - h * e))).ravel() / (2 * h)
+                          for e in np.eye(paths.n_q)])
+    assert np.allclose(np.array(paths.moment_arms(q)), -fd, atol=1e-7)
+    assert np.allclose(np.array(paths.speeds(q, v)).ravel(), fd @ v, atol=1e-7)
+    assert paths.lengths.name() == "muscle_tendon_lengths" and paths.lengths.size_out(0) == (6, 1)
+    assert paths.moment_arms.size_out(0) == (6, paths.n_q)
+    assert all(np.isfinite(np.array(paths.moment_arms(q))).ravel())
+    hess = ca.Function("h", [paths._sym], [ca.hessian(paths.lengths(paths._sym)[0], paths._sym)[0]])
+    assert np.all(np.isfinite(np.array(hess(q))))
+
+
+def test_polynomial_surrogate():
+    spec = _load(ROOT / "models" / "opensim" / "squatToStand_3dof9musc.osim")
+    paths = MusclePaths(Skeleton(spec))
+    fit = fit_polynomial_paths(paths, degree=5, validation_samples=300)
+    assert fit.coordinates[paths.names.index("soleus_r")] == ("ankle_angle_r",)
+    assert max(fit.rmse_length_mm.values()) < 0.3 and max(fit.rmse_moment_arm_mm.values()) < 2.0
+    q = paths.skeleton.default_q + 0.1
+    h = 1e-6
+    fd = np.column_stack([(np.array(fit.lengths(q + h * e)) - np.array(fit.lengths(q - h * e))).ravel() / (2 * h)
+                          for e in np.eye(paths.n_q)])
+    assert np.allclose(np.array(fit.moment_arms(q)), -fd, atol=1e-7)
+    assert np.allclose(np.array(fit.lengths(q)).ravel(), np.array(paths.lengths(q)).ravel(), atol=2e-3)
