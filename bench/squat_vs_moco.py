@@ -77,12 +77,12 @@ def run_moco() -> dict:
     return json.loads(line[4:])
 
 
-def run_sinew(repeats: int = 5) -> dict:
+def run_sinew(repeats: int = 5, expand: bool = True) -> dict:
     from ocp.problem.spec import load_problem_spec
     from ocp.run import Run
 
     t = time.perf_counter()
-    run = Run.build(load_problem_spec(PROBLEM), print_level=0)
+    run = Run.build(load_problem_spec(PROBLEM, {"solver.expand": expand}), print_level=0)
     run.solver._solver(False)
     build = time.perf_counter() - t
     best, sol = np.inf, None
@@ -102,21 +102,27 @@ def main() -> None:
     ap.add_argument("--skip-moco", action="store_true")
     args = ap.parse_args()
     s = run_sinew()
+    s_mx = run_sinew(expand=False)
     m = None if args.skip_moco else run_moco()
     print("| tool | wall s | iterations | objective | status |")
     print("|---|---|---|---|---|")
     if m:
         print(f"| Moco 4.6 | {m['wall_s']:.2f} | {m['iterations']} | {m['objective']:.6f} | {m['status']} |")
-    print(f"| sinew | {s['wall_s']:.3f} (build {s['build_s']:.3f} + solve {s['solve_s']:.3f}) | {s['iterations']} | "
-          f"{s['objective']:.6f} | {s['status']} |")
-    out = {"machine": {"platform": platform.platform(), "cpus": __import__("os").cpu_count()}, "sinew": s, "moco": m}
+    for label, r in (("sinew (expand: true, default)", s), ("sinew (expand: false)", s_mx)):
+        print(f"| {label} | {r['wall_s']:.3f} (build {r['build_s']:.3f} + solve {r['solve_s']:.3f}) | "
+              f"{r['iterations']} | {r['objective']:.6f} | {r['status']} |")
+    out = {"machine": {"platform": platform.platform(), "cpus": __import__("os").cpu_count()}, "sinew": s,
+           "sinew_no_expand": s_mx, "moco": m}
     if m:
         rms = {c: float(np.degrees(np.sqrt(np.mean((np.interp(s["time"], m["time"], m[c]) - np.array(s[c])) ** 2))))
                for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_r")}
         out["rms_difference_deg"] = rms
         out["speedup"] = m["wall_s"] / s["wall_s"]
+        out["speedup_solve_only"] = m["wall_s"] / s["solve_s"]
+        out["speedup_no_expand"] = m["wall_s"] / s_mx["wall_s"]
         out["objective_relative_difference"] = (s["objective"] - m["objective"]) / m["objective"]
-        print(f"speed-up {out['speedup']:.0f}x; objective difference {100 * out['objective_relative_difference']:+.3f}%;"
+        print(f"speed-up (Moco's study.solve() wall time over sinew build + solve) {out['speedup']:.0f}x, "
+              f"{out['speedup_no_expand']:.0f}x without expand, {out['speedup_solve_only']:.0f}x over the solve alone; objective difference {100 * out['objective_relative_difference']:+.3f}%;"
               f" coordinate RMS difference (deg): " + ", ".join(f"{k} {v:.3f}" for k, v in rms.items()))
     Path(args.out).write_text(json.dumps(out, indent=2))
     print(f"wrote {args.out}")

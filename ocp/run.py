@@ -29,7 +29,7 @@ class Run:
         s = spec.solver
         settings = IpoptSettings(tolerance=s.tolerance, constraint_tolerance=s.constraint_tolerance,
                                  max_iterations=s.max_iterations, max_wall_time=s.max_wall_time,
-                                 linear_solver=s.linear_solver, hessian=s.hessian,
+                                 linear_solver=s.linear_solver, hessian=s.hessian, expand=s.expand,
                                  print_level=s.print_level if print_level is None else print_level,
                                  output_file=output_file)
         return cls(problem, nlp, Solver(nlp, settings, progress=progress))

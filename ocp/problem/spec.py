@@ -134,6 +134,7 @@ class SolverSpec:
     linear_solver: str = "mumps"
     hessian: str = "exact"  # exact | limited_memory
     print_level: int = 5
+    expand: bool = True  # expand the NLP graph to SX (slower to build, faster per iteration)
 
 
 @dataclass(frozen=True)
@@ -367,7 +368,7 @@ def _constraint(r: Reader, name: str, value: Any) -> ConstraintSpec:
 
 def _solver(r: Reader, data: Any) -> SolverSpec:
     d = r.mapping(data, "solver", ("tolerance", "constraint_tolerance", "max_iterations", "max_wall_time",
-                                   "linear_solver", "hessian", "print_level"))
+                                   "linear_solver", "hessian", "print_level", "expand"))
     base = SolverSpec()
     kw: dict[str, Any] = {}
     for k in ("tolerance", "constraint_tolerance", "max_wall_time"):
@@ -382,6 +383,8 @@ def _solver(r: Reader, data: Any) -> SolverSpec:
         if d["hessian"] not in ("exact", "limited_memory"):
             r.fail("solver.hessian", f"expected exact or limited_memory, got {describe(d['hessian'])}")
         kw["hessian"] = d["hessian"]
+    if "expand" in d:
+        kw["expand"] = r.boolean(d["expand"], "solver.expand")
     if "linear_solver" in d:
         kw["linear_solver"] = r.name(d["linear_solver"], "solver.linear_solver")
     return SolverSpec(**{**base.__dict__, **kw})
