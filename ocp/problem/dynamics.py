@@ -55,7 +55,8 @@ class TorqueDriven:
     """
 
     def __init__(self, skeleton: Skeleton, actuators, mode: str = "implicit", contact: bool = True, where: str = "",
-                 passive=(), parameters=(), muscles: MuscleOptions | None = None):
+                 passive=(), parameters=(), muscles: MuscleOptions | None = None,
+                 fit_ranges: dict[str, tuple[float, float]] | None = None):
         self.skeleton = sk = skeleton
         self.mode = mode
         self.actuators: list[tuple[str, ActuatorSpec]] = []
@@ -71,7 +72,7 @@ class TorqueDriven:
         self.state_names = [f"/q/{c}" for c in coords] + [f"/qdot/{c}" for c in coords]
         self.control_names = [f"/control/{c}" for c, _ in self.actuators]
         self.algebraic_names = [f"/qddot/{c}" for c in coords] if mode == "implicit" else []
-        self.muscles = self._muscles(muscles, where)
+        self.muscles = self._muscles(muscles, where, fit_ranges or {})
         if self.muscles is not None:
             names, tendon = self.muscles.names, self.tendon
             self.state_names += [f"/muscle/{m}/activation" for m in names]
@@ -96,7 +97,7 @@ class TorqueDriven:
                     f"; did you mean '{near[0]}'?" if near else f"; targets: {', '.join(targets) or 'none'}"))
         self.parameter_names = [f"/parameter/{par.name}" for par in self.parameters]
 
-    def _muscles(self, options, where):
+    def _muscles(self, options, where, fit_ranges):
         """The selected muscles' MuscleSet and MusclePaths, or None for a torque-driven model."""
         if options is None:
             self.tendon = "rigid"
@@ -110,6 +111,9 @@ class TorqueDriven:
                                                                   f"model (muscles: {len(self.skeleton.spec.muscles)})")
         self.tendon = options.tendon
         self.paths = MusclePaths(self.skeleton, specs)
+        if options.paths == "polynomial":  # fitted over the coordinates' ranges (docs/paths.md)
+            from ..model.paths import fit_polynomial_paths
+            self.paths = fit_polynomial_paths(self.paths, fit_ranges, degree=options.polynomial_degree)
         return MuscleSet(muscle_parameters(specs))
 
     def default_guess(self, name: str) -> float | None:

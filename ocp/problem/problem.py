@@ -62,8 +62,14 @@ def build_problem(spec: ProblemSpec) -> Problem:
         given = {a.coordinate for a in actuators}
         actuators += [ActuatorSpec(a.coordinate, a.optimal_force, (max(a.min_control, -1e3), min(a.max_control, 1e3)))
                       for a in model_spec.actuators if a.coordinate not in given]
-    model = TorqueDriven(Skeleton(model_spec), actuators, spec.mode, spec.contact, where=f"{spec.file}: ",
-                         passive=spec.passive, parameters=spec.parameters, muscles=spec.muscles)
+    skeleton = Skeleton(model_spec)
+    fit_ranges = {}  # polynomial muscle paths are fitted over the problem's coordinate bounds
+    for c in skeleton.coordinate_names:
+        for v in spec.variables:
+            if isinstance(v.bounds, tuple) and re.fullmatch(v.pattern, f"/q/{c}") and np.all(np.isfinite(v.bounds)):
+                fit_ranges[c] = v.bounds
+    model = TorqueDriven(skeleton, actuators, spec.mode, spec.contact, where=f"{spec.file}: ",
+                         passive=spec.passive, parameters=spec.parameters, muscles=spec.muscles, fit_ranges=fit_ranges)
     infos = variable_infos(spec, model)
     from pathlib import Path
 

@@ -56,6 +56,8 @@ class MuscleOptions:
     include: str = ".*"       # regex over muscle names
     tendon: str = "rigid"     # rigid | implicit | explicit
     model_actuators: bool = True  # also use the model's CoordinateActuators (e.g. lumbar)
+    paths: str = "exact"      # exact (via points, smooth wrapping) | polynomial (fitted surrogate)
+    polynomial_degree: int = 4
 
 
 @dataclass(frozen=True)
@@ -219,11 +221,17 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
     muscles = None
     if dyn.get("muscles") not in (None, False):
         mo = r.mapping({} if dyn["muscles"] is True else dyn["muscles"], "dynamics.muscles",
-                       ("include", "tendon", "model_actuators"))
+                       ("include", "tendon", "model_actuators", "paths", "polynomial_degree"))
+        if mo.get("paths", "exact") not in ("exact", "polynomial"):
+            r.fail("dynamics.muscles.paths", f"expected exact or polynomial, got {describe(mo['paths'])}")
+        degree = mo.get("polynomial_degree", 4)
+        if isinstance(degree, bool) or not isinstance(degree, int) or not 1 <= degree <= 8:
+            r.fail("dynamics.muscles.polynomial_degree", f"expected an integer in 1..8, got {describe(degree)}")
         if mo.get("tendon", "rigid") not in ("rigid", "implicit", "explicit"):
             r.fail("dynamics.muscles.tendon", f"expected rigid, implicit or explicit, got {describe(mo['tendon'])}")
         muscles = MuscleOptions(r.name(mo.get("include", ".*"), "dynamics.muscles.include"), mo.get("tendon", "rigid"),
-                                r.boolean(mo.get("model_actuators", True), "dynamics.muscles.model_actuators"))
+                                r.boolean(mo.get("model_actuators", True), "dynamics.muscles.model_actuators"),
+                                mo.get("paths", "exact"), degree)
     mode = dyn.get("mode", "implicit")
     if mode not in MODES:
         r.fail("dynamics.mode", f"expected one of {', '.join(MODES)}, got {describe(mode)}")
