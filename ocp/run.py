@@ -1,7 +1,6 @@
 """Solve a problem end to end: spec → problem → NLP → Ipopt → Solution."""
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np

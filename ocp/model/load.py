@@ -14,9 +14,21 @@ import numpy as np
 
 from ..errors import InputError
 from ..yamlio import Reader, describe, read_yaml, unknown_name
-from .spec import (JOINT_COORDINATE_COUNT, JOINT_MOTIONS, BodySpec, ContactSphereSpec, CouplerSpec,
-                   CoordinateSpec, HalfSpaceSpec, JointSpec, ModelSpec, Offset, PointSpec,
-                   TransformSpec)
+from .spec import (
+    JOINT_COORDINATE_COUNT,
+    JOINT_MOTIONS,
+    BodySpec,
+    ContactSphereSpec,
+    CoordinateSpec,
+    CouplerSpec,
+    HalfSpaceSpec,
+    JointSpec,
+    ModelSpec,
+    Offset,
+    PointSpec,
+    TransformSpec,
+    depth_first_order,
+)
 
 GROUND = "ground"
 CONTACT_PARAMETERS = ("radius", "stiffness", "dissipation", "static_friction", "dynamic_friction",
@@ -100,7 +112,9 @@ def _bodies(r: Reader, data: Any, folder: Path) -> list[BodySpec]:
 
 
 def _mesh_body(r: Reader, name: str, b: Mapping, key: str, folder: Path) -> BodySpec:
-    from .mass_properties import mesh_mass_properties  # trimesh is imported only when needed
+    from .mass_properties import (
+        mesh_mass_properties,  # trimesh is imported only when needed
+    )
 
     if "density" not in b:
         r.fail(f"{key}.density", "missing required key (kg/m^3) for a mesh body")
@@ -254,15 +268,7 @@ def _tree_order(r: Reader, bodies: list[BodySpec], joints: list[JointSpec]) -> l
                 joint = next(j.name for j in joints if j.child == b.name)
                 r.fail(f"joints.{joint}", f"the joints form a cycle ({cycle}); they must form a tree rooted at ground")
             seen.append(node)
-    children: dict[str, list[str]] = {}
-    for j in joints:
-        children.setdefault(j.parent, []).append(j.child)
-    order: list[str] = []
-    stack = list(reversed(children.get(GROUND, [])))
-    while stack:
-        node = stack.pop()
-        order.append(node)
-        stack.extend(reversed(children.get(node, [])))
+    order = depth_first_order(joints, GROUND)
     return order
 
 

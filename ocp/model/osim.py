@@ -111,9 +111,9 @@ from .load import CONTACT_PARAMETERS, GROUND, check_unique_names, inertia_matrix
 from .spec import (
     BodySpec,
     ContactSphereSpec,
-    CouplerSpec,
     CoordinateActuatorSpec,
     CoordinateSpec,
+    CouplerSpec,
     HalfSpaceSpec,
     JointSpec,
     ModelSpec,
@@ -124,6 +124,7 @@ from .spec import (
     PointSpec,
     TransformSpec,
     WrapSpec,
+    depth_first_order,
 )
 
 __all__ = ["UnsupportedOsimWarning", "load_osim"]
@@ -577,15 +578,7 @@ def _tree_order(r: _Osim, bodies: list[BodySpec], joints: list[JointSpec]) -> li
         for side, body in (("socket_parent_frame", j.parent), ("socket_child_frame", j.child)):
             if body not in known:
                 r.fail(None, f"jointset/{j.name}/{side}", f"frame is on unknown body '{body}'")
-    children: dict[str, list[str]] = {}
-    for j in joints:
-        children.setdefault(j.parent, []).append(j.child)
-    order: list[str] = []
-    stack = list(reversed(children.get(GROUND, [])))
-    while stack:
-        node = stack.pop()
-        order.append(node)
-        stack.extend(reversed(children.get(node, [])))
+    order = depth_first_order(joints, GROUND)
     missing = [b.name for b in bodies if b.name not in set(order)]
     if missing:
         chain, node = [missing[0]], missing[0]

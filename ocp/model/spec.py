@@ -353,3 +353,17 @@ class CoordinateActuatorSpec:
     min_control: float = -np.inf
     max_control: float = np.inf
 
+
+def depth_first_order(joints, root: str = "ground") -> list[str]:
+    """Child bodies of `joints` in depth-first order from `root` (children in joint order);
+    bodies not connected to the root are left out (the callers report them)."""
+    children: dict[str, list[str]] = {}
+    for j in joints:
+        children.setdefault(j.parent, []).append(j.child)
+    order: list[str] = []
+    stack = list(reversed(children.get(root, [])))
+    while stack:
+        node = stack.pop()
+        order.append(node)
+        stack.extend(reversed(children.get(node, [])))
+    return order
