@@ -17,7 +17,7 @@ def model_search_dirs() -> list[Path]:
 
 def resolve_model_path(name: str | Path) -> Path:
     """A model file from a path (``model.yaml``, ``.osim`` or a folder holding one) or a short
-    name (``leg3`` → ``models/leg3/model.yaml``)."""
+    name (``leg3`` → ``models/leg3/model.yaml``, ``2D_gait`` → ``models/opensim/2D_gait.osim``)."""
     path = Path(name)
     if path.is_dir():
         candidates = [path / "model.yaml", *sorted(path.glob("*.osim"))]
@@ -30,9 +30,13 @@ def resolve_model_path(name: str | Path) -> Path:
     if path.suffix or len(path.parts) > 1:
         raise InputError(str(path), "file not found")
     for d in model_search_dirs():
-        if (d / str(name)).is_dir():
+        if (d / str(name)).is_dir() and str(name) != "opensim":
             return resolve_model_path(d / str(name))
-    known = sorted(p.name for d in model_search_dirs() for p in d.iterdir() if p.is_dir())
+        osim = sorted(d.glob(f"*/{name}.osim"))  # e.g. 2D_gait → models/opensim/2D_gait.osim
+        if osim:
+            return osim[0]
+    known = sorted({p.name for d in model_search_dirs() for p in d.iterdir() if p.is_dir() and p.name != "opensim"}
+                   | {p.stem for d in model_search_dirs() for p in d.glob("*/*.osim")})
     import difflib
     near = difflib.get_close_matches(str(name), known, n=1)
     hint = f"did you mean '{near[0]}'? " if near else ""

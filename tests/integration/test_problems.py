@@ -108,3 +108,44 @@ def test_cli_solver_failure_exits_1_and_is_marked_failed(tmp_path):
     assert r.returncode == 1
     run = next((out / "problem").iterdir())
     assert json.loads((run / "summary.json").read_text())["status"] == "failed"
+
+
+def test_extends_merges_defaults(tmp_path):
+    (tmp_path / "defaults.yaml").write_text(yaml.safe_dump({"mesh": {"intervals": 7, "scheme": "trapezoidal"},
+                                                            "solver": {"tolerance": 1e-5}}))
+    path = write(tmp_path, extends="defaults.yaml", mesh={"intervals": 12})
+    spec = load_problem_spec(path)
+    assert spec.mesh.intervals == 12 and spec.mesh.scheme == "trapezoidal" and spec.solver.tolerance == 1e-5
+    (tmp_path / "loop.yaml").write_text(yaml.safe_dump({**BASE, "extends": "problem.yaml"}))
+    write(tmp_path, extends="loop.yaml")
+    with pytest.raises(InputError, match="circular extends"):
+        load_problem_spec(tmp_path / "problem.yaml")
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"goals": {"t": {"type": "state_tracking", "file": "missing.sto"}}}, "file not found"),
+    ({"goals": {"t": {"type": "state_tracking", "file": "bad.sto"}}}, "no 'endheader'"),
+    ({"goals": {"t": {"type": "state_tracking", "file": "other.sto"}}}, "no column of"),
+])
+def test_bad_tracking_files(tmp_path, changes, message):
+    (tmp_path / "bad.sto").write_text("time\tx\n0\t1\n")
+    (tmp_path / "other.sto").write_text("name\nendheader\ntime\tsomething_else\n0\t1\n1\t2\n")
+    path = write(tmp_path, **changes)
+    with pytest.raises(InputError, match=re.escape(message)) as info:
+        build_problem(load_problem_spec(path))
+    assert "goals.t" in str(info.value)
+
+
+def test_incompatible_guess_table_is_rejected(tmp_path):
+    (tmp_path / "guess.sto").write_text("g\nendheader\ntime\tunrelated\n0\t1\n1\t2\n")
+    r = sinew("solve", write(tmp_path), "--guess", tmp_path / "guess.sto", "--out", tmp_path / "res", "--quiet")
+    assert r.returncode == 2 and "no table column matches" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("problem, intervals", [("squat/squat_to_stand_torque.yaml", 10), ("arm/reach.yaml", 10)])
+def test_small_variants_of_shipped_problems_solve(problem, intervals):
+    from ocp.run import Run
+
+    spec = load_problem_spec(ROOT / "problems" / problem, {"mesh.intervals": intervals, "solver.print_level": 0})
+    sol = Run.build(spec, print_level=0).solve()
+    assert sol.success, sol.status

@@ -58,6 +58,7 @@ def test_shipped_yaml_models_load(path):
 
 def test_short_names_resolve():
     assert resolve_model_path("leg3").name == "model.yaml"
+    assert resolve_model_path("2D_gait").name == "2D_gait.osim"
     with pytest.raises(InputError, match="did you mean 'leg3'"):
         resolve_model_path("leg4")
 
