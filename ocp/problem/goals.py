@@ -127,25 +127,90 @@ def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = Tru
         return Goal(spec.name, spec.weight, w, integrand=ca.Function(f"integral_{spec.name}", [x, z, u, pp], [val]))
     if spec.type == "state_tracking":
         return _state_tracking(spec, model, base_dir, fixed_time)
+    if spec.type == "contact_tracking":
+        return _contact_tracking(spec, model, base_dir, fixed_time)
     raise InputError(f"{w}.type", f"goal type {spec.type!r} is not implemented yet")
 
 
-def _state_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) -> Goal:
+def _read_table(spec: GoalSpec, base_dir: str, fixed_time: bool):
     from pathlib import Path
 
-    import numpy as np
-    from scipy.interpolate import CubicSpline
-
-    from ..io.sto import read_sto, variable_columns
+    from ..io.sto import read_sto
 
     p, w = spec.params, spec.where
     if not fixed_time:
-        raise InputError(f"{w}", "state tracking needs a fixed final time (time.final a number)")
+        raise InputError(f"{w}", f"{spec.type.replace('_', ' ')} needs a fixed final time (time.final a number)")
     path = Path(p["file"]) if Path(p["file"]).is_absolute() else Path(base_dir) / p["file"]
     try:
-        time, cols, header = read_sto(path)
+        return (path, *read_sto(path))
     except InputError as exc:
         raise InputError(f"{w}.file", f"{exc}") from None
+
+
+def _reference(spec: GoalSpec, time, data):
+    """Cubic spline of (optionally low-pass filtered) table rows, checked to cover the phase."""
+    import numpy as np
+    from scipy.interpolate import CubicSpline
+
+    if "lowpass_hz" in spec.params:
+        from scipy.signal import butter, filtfilt
+
+        fs = 1.0 / np.mean(np.diff(time))
+        b, a = butter(4, float(spec.params["lowpass_hz"]) / (0.5 * fs))
+        data = filtfilt(b, a, data, axis=1)
+    spline = CubicSpline(time, data, axis=1)
+
+    def reference(times):
+        if times[0] < time[0] - 1e-9 or times[-1] > time[-1] + 1e-9:
+            raise InputError(f"{spec.where}.file", f"the table covers [{time[0]}, {time[-1]}] s, the problem "
+                                                   f"[{times[0]}, {times[-1]}] s")
+        return spline(times)
+    return reference
+
+
+def _point_symbols(model):
+    return [ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
+                                         ("u", len(model.control_names)), ("p", len(model.parameter_names)))]
+
+
+def _contact_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) -> Goal:
+    import numpy as np
+
+    p, w = spec.params, spec.where
+    path, time, cols, _ = _read_table(spec, base_dir, fixed_time)
+    groups = p["groups"]
+    if not isinstance(groups, dict) or not groups:
+        raise InputError(f"{w}.groups", "expected a mapping {column prefix: [contact sphere names]}")
+    args = _point_symbols(model)
+    rows, forces = [], []
+    for prefix, spheres in groups.items():
+        missing = [f"{prefix}{c}" for c in "xyz" if f"{prefix}{c}" not in cols]
+        if missing:
+            raise InputError(f"{w}.groups.{prefix}", f"{path} has no column {', '.join(missing)}")
+        if not isinstance(spheres, list) or not spheres:
+            raise InputError(f"{w}.groups.{prefix}", "expected a list of contact sphere names")
+        total = 0
+        for sphere in spheres:
+            total = total + _output(model, f"contact/{sphere}/force", f"{w}.groups.{prefix}")(*args)
+        forces.append(total)
+        rows += [cols[f"{prefix}{c}"] for c in "xyz"]
+    data = np.array(rows)
+    scale = np.ones(len(rows))
+    if p.get("normalize", False):
+        scale = np.maximum(np.abs(data).max(axis=1), 1e-12)
+    r = ca.SX.sym("r", len(rows))
+    err = (ca.vertcat(*forces) - r) / ca.DM(scale)
+    f = ca.Function(f"contact_tracking_{spec.name}", [*args, r], [ca.sumsqr(err)])
+    return Goal(spec.name, spec.weight, w, integrand=f, reference=_reference(spec, time, data))
+
+
+def _state_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) -> Goal:
+    import numpy as np
+
+    from ..io.sto import variable_columns
+
+    p, w = spec.params, spec.where
+    path, time, cols, header = _read_table(spec, base_dir, fixed_time)
     found = variable_columns(model.state_names, cols, header, model.skeleton.spec)
     weights = p.get("weights")
     if weights is not None and not isinstance(weights, dict):
@@ -165,26 +230,12 @@ def _state_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) -> G
         raise InputError(f"{w}.file", f"no column of {path} matches a state of the problem (expected sinew names, "
                                       "OpenSim state paths or coordinate names)")
     data = np.array([found[n] for n in tracked])
-    if "lowpass_hz" in p:
-        from scipy.signal import butter, filtfilt
-
-        fs = 1.0 / np.mean(np.diff(time))
-        b, a = butter(4, float(p["lowpass_hz"]) / (0.5 * fs))
-        data = filtfilt(b, a, data, axis=1)
-    spline = CubicSpline(time, data, axis=1)
     idx = [model.state_names.index(n) for n in tracked]
-    x, z, u, pp = (ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
-                                                 ("u", len(model.control_names)), ("p", len(model.parameter_names))))
+    x, z, u, pp = _point_symbols(model)
     r = ca.SX.sym("r", len(tracked))
     err = ca.vertcat(*[x[i] for i in idx]) - r
     f = ca.Function(f"tracking_{spec.name}", [x, z, u, pp, r], [ca.dot(ca.DM(wts), err ** 2)])
-
-    def reference(times):
-        if times[0] < time[0] - 1e-9 or times[-1] > time[-1] + 1e-9:
-            raise InputError(f"{w}.file", f"the table covers [{time[0]}, {time[-1]}] s, the problem "
-                                          f"[{times[0]}, {times[-1]}] s")
-        return spline(times)
-    return Goal(spec.name, spec.weight, w, integrand=f, reference=reference)
+    return Goal(spec.name, spec.weight, w, integrand=f, reference=_reference(spec, time, data))
 
 
 def _periodicity(spec: GoalSpec, model) -> Goal:

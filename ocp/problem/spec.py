@@ -28,6 +28,7 @@ GOAL_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "integral": (("output", "exponent"), ("output",)),
     "state_tracking": (("file", "weights", "lowpass_hz"), ("file",)),
     "periodicity": (("same", "swap", "negate"), ()),
+    "contact_tracking": (("file", "groups", "normalize", "lowpass_hz"), ("file", "groups")),
     "average_speed": (("output", "target"), ("output", "target")),
 }
 #: constraint type → (allowed keys, required keys)

@@ -96,3 +96,30 @@ def test_equal_constraint_and_apex_output(tmp_path):
     com = np.array(run.problem.model.output("com_position")(x, np.zeros(2), np.zeros(2), [])).ravel()
     vel = np.array(run.problem.model.output("com_velocity")(x, np.zeros(2), np.zeros(2), [])).ravel()
     assert float(f(x, np.zeros(2), np.zeros(2), [])) == pytest.approx(com[1] + vel[1] ** 2 / (2 * 9.80665))
+
+
+def test_contact_tracking_meets_a_ground_reaction_target(tmp_path):
+    """A 10 kg block on its contact sphere, pushed by an actuator: tracking a ground reaction of
+    half its weight, the contact carries half and the actuator the rest."""
+    t = np.linspace(0, 0.3, 31)
+    weight = 10.0 * 9.80665
+    from ocp.io.sto import write_sto
+    write_sto(tmp_path / "grf.sto", t, {"ground_force_vx": 0 * t, "ground_force_vy": 0.5 * weight + 0 * t,
+                                        "ground_force_vz": 0 * t})
+    run, sol = solve(tmp_path, {
+        "model": str(ROOT / "tests/data/models/bouncer/model.yaml"),
+        "dynamics": {"actuators": {"height": {"optimal_force": 100.0}}},
+        "time": {"final": 0.3}, "mesh": {"intervals": 10},
+        "variables": {"/q/height": {"bounds": [0.0, 0.1]}, "/qdot/height": {"bounds": [-5, 5], "initial": 0.0,
+                                                                          "final": 0.0}},
+        "goals": {"grf": {"type": "contact_tracking", "file": "grf.sto",
+                          "groups": {"ground_force_v": ["pad"]}},
+                  "effort": {"type": "effort", "weight": 1e-3}},
+        "solver": {"print_level": 0, "tolerance": 1e-8}})
+    assert sol.success, sol.status
+    model = run.problem.model
+    fy = np.array([float(model.output("contact/pad/force[1]")(sol.states[:, k], sol.algebraics[:, k],
+                                                              sol.controls[:, k], [])) for k in range(len(sol.time))])
+    u = sol.get("/control/height") * 100.0
+    assert np.abs(fy - 0.5 * weight).max() < 0.01 * weight
+    assert np.abs(u + fy - weight).max() < 0.01 * weight  # static: actuator + contact = weight
