@@ -41,6 +41,8 @@ class Goal:
     reference: Callable | None = None
     #: the whole goal value is divided by this endpoint quantity (e.g. the CoM displacement)
     divide_by: Callable | None = None
+    #: a term of all grid values at once: (X, Z, U, times) -> scalar (e.g. control rates)
+    on_grid: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -129,6 +131,18 @@ def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = Tru
         return _state_tracking(spec, model, base_dir, fixed_time)
     if spec.type == "contact_tracking":
         return _contact_tracking(spec, model, base_dir, fixed_time)
+    if spec.type == "control_rate":
+        pattern = p.get("controls", ".*")
+        idx = [i for i, n in enumerate(model.control_names) if re.fullmatch(pattern, n)
+               or re.fullmatch(pattern, n.split("/")[-1])]
+        if not idx:
+            raise InputError(f"{w}.controls", f"pattern {pattern!r} matches no control")
+
+        def rates(X, Z, U, times, idx=idx):
+            dU = U[idx, 1:] - U[idx, :-1]
+            dt = times[1:] - times[:-1]
+            return ca.sum2(ca.sum1(dU ** 2) / dt)  # Σ (Δu/Δt)² Δt
+        return Goal(spec.name, spec.weight, w, on_grid=rates)
     raise InputError(f"{w}.type", f"goal type {spec.type!r} is not implemented yet")
 
 

@@ -29,6 +29,7 @@ GOAL_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "state_tracking": (("file", "weights", "lowpass_hz"), ("file",)),
     "periodicity": (("same", "swap", "negate"), ()),
     "contact_tracking": (("file", "groups", "normalize", "lowpass_hz"), ("file", "groups")),
+    "control_rate": (("controls",), ()),
     "average_speed": (("output", "target"), ("output", "target")),
 }
 #: constraint type → (allowed keys, required keys)

@@ -176,6 +176,9 @@ class Transcription:
                 value = value + duration * ca.mtimes(G, quad)
             if goal.endpoint is not None:
                 value = value + goal.endpoint(at_point(0), at_point(npts - 1), t0, tf)
+            if goal.on_grid is not None:
+                times_sym = t0 + duration * ca.DM(self.grid_fractions()).T
+                value = value + goal.on_grid(X, Z, U, times_sym)
             if goal.divide_by is not None:
                 value = value / goal.divide_by(at_point(0), at_point(npts - 1), t0, tf)
             if goal.mode == "constraint":

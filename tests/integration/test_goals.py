@@ -123,3 +123,22 @@ def test_contact_tracking_meets_a_ground_reaction_target(tmp_path):
     u = sol.get("/control/height") * 100.0
     assert np.abs(fy - 0.5 * weight).max() < 0.01 * weight
     assert np.abs(u + fy - weight).max() < 0.01 * weight  # static: actuator + contact = weight
+
+
+def test_control_rate_goal_smooths_the_controls(tmp_path):
+    """Kirk's double integrator (slider): with a control-rate term the control's total variation
+    drops, and the term equals Σ (Δu/Δt)² Δt of the solution."""
+    slider = str(ROOT / "tests/data/models/slider/model.yaml")
+    base = {"model": slider, "dynamics": {"actuators": {"x": {"optimal_force": 1.0, "bounds": [-50, 50]}}},
+            "time": {"final": 1.0}, "mesh": {"intervals": 20, "scheme": "trapezoidal"},
+            "variables": {"/q/x": {"initial": 0.0, "final": 1.0}, "/qdot/x": {"initial": 0.0, "final": 0.0}},
+            "solver": {"print_level": 0, "tolerance": 1e-10}}
+    _, plain = solve(tmp_path, {**base, "goals": {"effort": {"type": "effort"}}})
+    _, smooth = solve(tmp_path, {**base, "goals": {"effort": {"type": "effort"},
+                                                   "rate": {"type": "control_rate", "weight": 0.1}}})
+    assert plain.success and smooth.success
+    u = smooth.get("/control/x")
+    expected = 0.1 * np.sum(np.diff(u) ** 2 / np.diff(smooth.time))
+    assert smooth.objective_terms["rate"] == pytest.approx(expected, rel=1e-9)
+    tv = lambda s: np.abs(np.diff(s.get("/control/x"))).sum()  # noqa: E731
+    assert tv(smooth) < tv(plain)
