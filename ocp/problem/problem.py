@@ -44,7 +44,7 @@ class Problem:
         from ..transcription import Transcription, make_scheme
 
         scheme = make_scheme(self.spec.mesh.scheme, self.spec.mesh.degree)
-        return Transcription(self, scheme, self.spec.mesh.intervals).build()
+        return Transcription(self, scheme, self.spec.mesh.intervals, max(1, self.spec.solver.threads)).build()
 
 
 def build_problem(spec: ProblemSpec) -> Problem:

@@ -139,6 +139,7 @@ class SolverSpec:
     hessian: str = "exact"  # exact | limited_memory
     print_level: int = 5
     expand: bool = True  # expand the NLP graph to SX (slower to build, faster per iteration)
+    threads: int = 1     # threads evaluating the per-point Functions over the grid (expand: false)
 
 
 @dataclass(frozen=True)
@@ -378,13 +379,13 @@ def _constraint(r: Reader, name: str, value: Any) -> ConstraintSpec:
 
 def _solver(r: Reader, data: Any) -> SolverSpec:
     d = r.mapping(data, "solver", ("tolerance", "constraint_tolerance", "max_iterations", "max_wall_time",
-                                   "linear_solver", "hessian", "print_level", "expand"))
+                                   "linear_solver", "hessian", "print_level", "expand", "threads"))
     base = SolverSpec()
     kw: dict[str, Any] = {}
     for k in ("tolerance", "constraint_tolerance", "max_wall_time"):
         if k in d:
             kw[k] = r.number(d[k], f"solver.{k}", "s" if k == "max_wall_time" else "(-)", positive=True)
-    for k in ("max_iterations", "print_level"):
+    for k in ("max_iterations", "print_level", "threads"):
         if k in d:
             if isinstance(d[k], bool) or not isinstance(d[k], int) or d[k] < 0:
                 r.fail(f"solver.{k}", f"expected a non-negative integer, got {describe(d[k])}")
