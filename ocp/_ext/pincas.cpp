@@ -18,6 +18,7 @@
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/regressor.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
 #include <pybind11/pybind11.h>
@@ -219,6 +220,12 @@ std::map<std::string, std::string> build_functions(const std::vector<JointArrays
     const ADScalar ke = pinocchio::computeKineticEnergy(ad, d7, qe, ve);
     const ADScalar pe = pinocchio::computePotentialEnergy(ad, d7, qe);
     out["energy"] = serialize(casadi::Function("energy", {q, v}, {ke, pe}, {"q", "v"}, {"kinetic", "potential"}));
+    // tau = Y(q, v, a) pi with pi the 10 dynamic parameters of each joint's inertia
+    // (model.inertias[i].toDynamicParameters()): exact derivatives w.r.t. masses and inertias.
+    ADData d8(ad);
+    pinocchio::computeJointTorqueRegressor(ad, d8, qe, ve, ae);
+    out["regressor"] = serialize(casadi::Function("regressor", {q, v, a}, {to_sx(d8.jointTorqueRegressor)},
+                                                  {"q", "v", "a"}, {"Y"}));
   }
   return out;
 }
@@ -244,6 +251,6 @@ PYBIND11_MODULE(_pincas, m) {
       .def_readwrite("parent_joint", &FrameArrays::parent_joint)
       .def_readwrite("placement", &FrameArrays::placement);
   m.def("build_functions", &build_functions, py::arg("joints"), py::arg("frames"), py::arg("gravity"),
-        "Build rnea, aba, crba, nle, gravity, frames, jacobians, com and energy as serialized "
+        "Build rnea, aba, crba, nle, gravity, frames, jacobians, com, energy and regressor as serialized "
         "casadi Functions over casadi::SX.");
 }

@@ -145,6 +145,7 @@ class Skeleton:
         for s in spec.contact_spheres:
             add_frame(s.name, s.body, s.location)
         body_joint = [attach[b][0] for b in self.body_names]
+        self._body_pose = {b: attach[b][1] for b in self.body_names}  # body frame in its joint frame
         return model, elements, body_joint
 
     @staticmethod
@@ -287,6 +288,29 @@ class Skeleton:
             f = ca.Function("forward_dynamics", [q, v, tau, W], [a], ["q", "v", "tau", "wrench"], ["a"])
         self._functions_cache["forward_dynamics"] = f
         return f
+
+    def mass_sensitivity(self, body: str) -> ca.Function:
+        """(q, v, a) → ∂tau/∂s (n_q): the change of inverse dynamics per unit of a scale s of the
+        body's mass and inertia (centre of mass fixed), by Pinocchio's joint-torque regressor:
+        ``tau(s) = tau(1) + (s − 1) · Gᵀ Y_j(q, v, a) π_b``, exact (tau is linear in π)."""
+        name = f"mass_sensitivity_{body}"
+        if name not in self._functions_cache:
+            b = self.body_names.index(body) if body in self.body_names else None
+            if b is None:
+                raise KeyError(f"unknown body '{body}'")
+            jid = self._body_joint[b]
+            if jid == 0:
+                raise KeyError(f"body '{body}' is welded to ground: its mass does not enter the dynamics")
+            spec_b = self.spec.bodies[b]
+            inertia = pin.Inertia(spec_b.mass, np.array(spec_b.com), np.array(spec_b.inertia))
+            pi = pin.SE3(self._body_pose[body]).act(inertia).toDynamicParameters()
+            s = self._sym
+            af = ca.mtimes(s["G"], s["a"]) + s["Gdot_v"]
+            Y = self._raw["regressor"](s["qf"], s["vf"], af)[:, 10 * (jid - 1):10 * jid]
+            out = ca.mtimes(s["G"].T, ca.mtimes(Y, ca.DM(pi)))
+            self._functions_cache[name] = ca.Function(function_name(name), [s["q"], s["v"], s["a"]], [out],
+                                                      ["q", "v", "a"], ["dtau_ds"])
+        return self._functions_cache[name]
 
     # ------------------------------------------------------------------ kinematics
     def _frame_index(self, name: str) -> int:

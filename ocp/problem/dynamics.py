@@ -96,6 +96,11 @@ class TorqueDriven:
                 raise InputError(f"{par.where}.target", f"unknown parameter target '{par.target}'" + (
                     f"; did you mean '{near[0]}'?" if near else f"; targets: {', '.join(targets) or 'none'}"))
         self.parameter_names = [f"/parameter/{par.name}" for par in self.parameters]
+        self.mass_parameters = [(i, par.target.split("/")[1]) for i, par in enumerate(self.parameters)
+                                if par.target.startswith("body/")]
+        if self.mass_parameters and mode != "implicit":
+            raise InputError(f"{self.mass_parameters and self.parameters[self.mass_parameters[0][0]].where}.target",
+                             "body mass parameters need implicit dynamics (dynamics.mode: implicit)")
 
     def _muscles(self, options, where, fit_ranges):
         """The selected muscles' MuscleSet and MusclePaths, or None for a torque-driven model."""
@@ -127,8 +132,12 @@ class TorqueDriven:
         return None
 
     def parameter_targets(self) -> list[str]:
-        """Quantities that may be parameters: actuator optimal forces and passive coefficients."""
+        """Quantities that may be parameters: actuator optimal forces, passive coefficients and
+        body masses (kg; the inertia scales with the mass, the centre of mass stays; implicit
+        dynamics only)."""
         out = [f"actuator/{c}/optimal_force" for c, _ in self.actuators]
+        sk = self.skeleton
+        out += [f"body/{b.name}/mass" for b, jid in zip(sk.spec.bodies, sk._body_joint) if jid and b.mass > 0]
         for ps in self.passive:
             out += [f"passive/{ps.coordinate}/{k}" for k in ("stiffness", "damping", "rest")]
         return out
@@ -227,7 +236,11 @@ class TorqueDriven:
         s = self._symbols
         parts = list(s["extra_residual"])
         if self.mode == "implicit":
-            parts.insert(0, self.skeleton.inverse_dynamics(s["q"], s["v"], s["a"], s["W"]) - s["tau"])
+            tau_id = self.skeleton.inverse_dynamics(s["q"], s["v"], s["a"], s["W"])
+            for i, body in self.mass_parameters:  # exact: inverse dynamics is linear in the masses
+                m0 = self.skeleton.spec.bodies[self.skeleton.body_names.index(body)].mass
+                tau_id = tau_id + (s["p"][i] / m0 - 1.0) * self.skeleton.mass_sensitivity(body)(s["q"], s["v"], s["a"])
+            parts.insert(0, tau_id - s["tau"])
         return self._point_function("residual", ca.vertcat(*parts) if parts else ca.SX(0, 1))
 
     @functools.lru_cache(maxsize=None)
@@ -271,7 +284,17 @@ class TorqueDriven:
             if base in names:
                 return vec[names.index(base)]
         if base in ("com_position", "com_velocity"):
-            return sk.center_of_mass(s["q"], s["v"])[0 if base == "com_position" else 1]
+            c, vc = sk.center_of_mass(s["q"], s["v"])
+            if self.mass_parameters:  # re-weight the bodies whose masses are parameters
+                total, mc, mv = sk.spec.total_mass, c * sk.spec.total_mass, vc * sk.spec.total_mass
+                for i, body in self.mass_parameters:
+                    b = sk.spec.bodies[sk.body_names.index(body)]
+                    cb = sk.body_point_position(body)(s["q"], ca.DM(b.com))
+                    vb = ca.mtimes(ca.jacobian(cb, s["q"]), s["v"])
+                    dm = s["p"][i] - b.mass
+                    total, mc, mv = total + dm, mc + dm * cb, mv + dm * vb
+                c, vc = mc / total, mv / total
+            return c if base == "com_position" else vc
         if base == "com_apex_height":  # ballistic apex: height + (upward speed)²/(2g); assumes upward speed ≥ 0
             g = np.asarray(sk.spec.gravity, dtype=float)
             up = -g / np.linalg.norm(g)

@@ -74,3 +74,26 @@ def test_optimised_damping_recovers_the_value_that_made_the_data(tmp_path):
     assert sol.success
     assert sol.parameters["c"] == pytest.approx(c_true, abs=1e-4)
     assert sol.objective < 1e-8
+
+
+def test_body_mass_parameter_equals_a_heavier_model(tmp_path):
+    """The rod's mass as an NLP parameter (2 kg): same optimum and CoM as a model file with a
+    2 kg rod (inertia scaled with the mass)."""
+    path = problem(tmp_path, parameters={"m": {"target": "body/rod/mass", "value": 2.0}},
+                   dynamics={"actuators": {"theta": {"optimal_force": 20.0}}})
+    with_param = Run.build(load_problem_spec(path), print_level=0).solve()
+    text = (ROOT / "models/pendulum/model.yaml").read_text()
+    text = text.replace("mass: 1.0", "mass: 2.0").replace(
+        "inertia: [0.0833333333333333, 1.0e-6, 0.0833333333333333]", "inertia: [0.1666666666666666, 2.0e-6, 0.1666666666666666]")
+    (tmp_path / "heavy").mkdir()
+    (tmp_path / "heavy" / "model.yaml").write_text(text)
+    heavy = Run.build(load_problem_spec(path, {"model": str(tmp_path / "heavy" / "model.yaml"), "parameters": {}}),
+                      print_level=0)
+    ref = heavy.solve()
+    assert with_param.success and ref.success
+    assert with_param.objective == pytest.approx(ref.objective, rel=1e-8)
+    run = Run.build(load_problem_spec(path), print_level=0)
+    x = np.array([0.7, 1.3])
+    com = np.array(run.problem.model.output("com_position")(x, [0.0], [0.0], [2.0])).ravel()
+    com_ref = np.array(heavy.problem.model.output("com_position")(x, [0.0], [0.0], [])).ravel()
+    assert np.allclose(com, com_ref, atol=1e-14)

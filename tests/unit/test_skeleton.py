@@ -218,3 +218,42 @@ def test_coupler_makes_the_dependent_coordinate_a_function_of_the_independent():
         a = q[sk.coordinate_names.index("ankle")]
         R_rel = np.array(sk.frame_rotation("foot")(q)).T @ np.array(sk.frame_rotation("flap")(q))
         assert np.allclose(R_rel, axis_rotation((0, 1, 0), 0.5 * (0.3 * a**2 + 0.8 * a + 0.05)), atol=1e-13)
+
+
+@pytest.mark.parametrize("model, body", [("models/leg3/model.yaml", "shank"),
+                                         ("models/opensim/gait10dof18musc.osim", "tibia_r"),
+                                         ("tests/data/models/zoo/model.yaml", "flap")])
+def test_mass_sensitivity_is_exact(model, body):
+    """Scaling one body's mass and inertia by s changes inverse dynamics by (s − 1) ∂tau/∂s,
+    with ∂tau/∂s from Pinocchio's joint-torque regressor (checked against a rebuilt model)."""
+    import dataclasses
+
+    from conftest import ROOT, skeleton_of
+
+    from ocp.model.skeleton import Skeleton
+
+    sk = skeleton_of(ROOT / model)
+    i = sk.body_names.index(body)
+    b = sk.spec.bodies[i]
+    heavy = dataclasses.replace(b, mass=2.5 * b.mass, inertia=tuple(tuple(2.5 * x for x in row) for row in b.inertia))
+    sk2 = Skeleton(dataclasses.replace(sk.spec, bodies=sk.spec.bodies[:i] + (heavy,) + sk.spec.bodies[i + 1:]))
+    rng = np.random.default_rng(6)
+    for _ in range(10):
+        q, v, a = rng.uniform(-1, 1, sk.n_q), rng.normal(size=sk.n_q), rng.normal(size=sk.n_q)
+        tau1 = np.array(sk.inverse_dynamics(q, v, a, 0)).ravel()
+        tau2 = np.array(sk2.inverse_dynamics(q, v, a, 0)).ravel()
+        d = np.array(sk.mass_sensitivity(body)(q, v, a)).ravel()
+        assert np.allclose(tau1 + 1.5 * d, tau2, atol=1e-9 * (1 + np.abs(tau2).max()))
+
+
+def test_regressor_matches_numeric_pinocchio(shipped_skeleton):
+    sk = shipped_skeleton
+    m = sk.pin_model
+    d = m.createData()
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        q, v, a = _random_full(sk, rng)
+        Y = np.array(sk._raw["regressor"](q, v, a))
+        assert np.allclose(Y, np.reshape(pin.computeJointTorqueRegressor(m, d, q, v, a), Y.shape), atol=1e-10)
+        pi = np.concatenate([m.inertias[j].toDynamicParameters() for j in range(1, m.njoints)])
+        assert np.allclose(Y @ pi, pin.rnea(m, d, q, v, a), atol=1e-9)
