@@ -56,7 +56,7 @@ class TorqueDriven:
 
     def __init__(self, skeleton: Skeleton, actuators, mode: str = "implicit", contact: bool = True, where: str = "",
                  passive=(), parameters=(), muscles: MuscleOptions | None = None,
-                 fit_ranges: dict[str, tuple[float, float]] | None = None):
+                 fit_ranges: dict[str, tuple[float, float]] | None = None, loops=()):
         self.skeleton = sk = skeleton
         self.mode = mode
         self.actuators: list[tuple[str, ActuatorSpec]] = []
@@ -72,6 +72,15 @@ class TorqueDriven:
         self.state_names = [f"/q/{c}" for c in coords] + [f"/qdot/{c}" for c in coords]
         self.control_names = [f"/control/{c}" for c, _ in self.actuators]
         self.algebraic_names = [f"/qddot/{c}" for c in coords] if mode == "implicit" else []
+        self.loops = list(loops)
+        for lp in self.loops:
+            for key in ("point_a", "point_b"):
+                frame = getattr(lp, key)
+                if frame not in sk.frame_names:
+                    near = difflib.get_close_matches(frame, sk.frame_names, n=1)
+                    raise InputError(f"{lp.where}.{key}", f"unknown body or point '{frame}'" + (
+                        f"; did you mean '{near[0]}'?" if near else ""))
+            self.algebraic_names += [f"/loop/{lp.name}/force_{'xyz'[d]}" for d in lp.directions]
         self.muscles = self._muscles(muscles, where, fit_ranges or {})
         if self.muscles is not None:
             names, tendon = self.muscles.names, self.tendon
@@ -179,17 +188,61 @@ class TorqueDriven:
                           for a in ("stiffness", "damping", "rest"))
             tau[i] += -k_ * (q[i] - r_) - d_ * v[i]
         W = self._contact(q, v)[2] if self.has_contact else ca.SX.zeros(6, len(self.skeleton.body_names))
+        W, loop_gaps = self._loops(q, v, z, W)
         extra_xdot, extra_residual, muscle = [], [], {}
         if self.muscles is not None:
             muscle = self._muscle_symbols(x, u, q, v)
             tau = tau + ca.mtimes(muscle["moment_arms"].T, muscle["tendon_force"])
             extra_xdot, extra_residual = muscle["xdot"], muscle["residual"]
         if self.mode == "implicit":
-            a = z
+            a = z[:n]
         else:
             a = self.skeleton.forward_dynamics(q, v, tau, W)
         return dict(x=x, z=z, u=u, p=p, q=q, v=v, a=a, tau=tau, W=W, extra_xdot=extra_xdot,
-                    extra_residual=extra_residual, muscle=muscle)
+                    extra_residual=extra_residual, muscle=muscle, loop_gaps=loop_gaps)
+
+    def _loops(self, q, v, z, W):
+        """Loop-closure forces as body wrenches, and the (position, velocity, acceleration) gaps."""
+        from ..model.skeleton import point_force_wrench
+
+        sk, k, gaps = self.skeleton, self.skeleton.n_q, []
+        frame_body = {**{b: b for b in sk.body_names}, **{p.name: p.body for p in sk.spec.points},
+                      **{s.name: s.body for s in sk.spec.contact_spheres},
+                      **{h.name: h.body for h in sk.spec.half_spaces}}
+        for lp in self.loops:
+            force = ca.SX.zeros(3)
+            for d in lp.directions:
+                force[d] = z[k]
+                k += 1
+            pa, pb = sk.frame_position(lp.point_a)(q), sk.frame_position(lp.point_b)(q)
+            for frame, point, sign in ((lp.point_a, pa, 1.0), (lp.point_b, pb, -1.0)):
+                body = frame_body[frame]
+                if body in sk.body_names:
+                    W[:, sk.body_names.index(body)] += sign * point_force_wrench(point, force)
+            a = z[:sk.n_q]
+            dv = sk.frame_velocity(lp.point_a)(q, v)[0] - sk.frame_velocity(lp.point_b)(q, v)[0]
+            da = ca.mtimes(ca.jacobian(dv, q), v) + ca.mtimes(ca.jacobian(dv, v), a)
+            gaps.append(tuple(ca.vertcat(*[g[d] for d in lp.directions]) for g in (pa - pb, dv, da)))
+        return W, gaps
+
+    @functools.cached_property
+    def path_constraints(self) -> list[tuple[str, ca.Function, float, float]]:
+        """Constraints the model needs at every grid point: loop closures at the acceleration
+        level (m/s²). Index reduction to index 1: with the position and velocity closures held
+        at the initial point (:attr:`initial_constraints`), the loop stays closed up to the
+        discretization error (reported as ``loop/<name>/gap``). Position- or velocity-only
+        closures let the implicit accelerations oscillate between grid points under
+        Hermite–Simpson and the constraint force do spurious work."""
+        s = self._symbols
+        return [(f"loop {lp.name} acceleration closure", self._point_function(f"loop_{lp.name}_acc", acc), 0.0, 0.0)
+                for lp, (_, _, acc) in zip(self.loops, s["loop_gaps"])]
+
+    @functools.cached_property
+    def initial_constraints(self) -> list[tuple[str, ca.Function, float, float]]:
+        """Constraints at the initial point: loop closures at the position and velocity level."""
+        s = self._symbols
+        return [(f"loop {lp.name} closure", self._point_function(f"loop_{lp.name}_pv", ca.vertcat(pos, vel)), 0.0, 0.0)
+                for lp, (pos, vel, _) in zip(self.loops, s["loop_gaps"])]
 
     def _muscle_symbols(self, x, u, q, v) -> dict:
         """Muscle states/controls → tendon forces, their state derivatives and residuals."""
@@ -302,6 +355,9 @@ class TorqueDriven:
             return ca.dot(ca.DM(up), c) + ca.dot(ca.DM(up), vc) ** 2 / (2 * np.linalg.norm(g))
         if base == "generalized_force":
             return s["tau"]
+        m_gap = re.fullmatch(r"loop/(.+)/gap", base)
+        if m_gap and m_gap.group(1) in [lp.name for lp in self.loops]:
+            return s["loop_gaps"][[lp.name for lp in self.loops].index(m_gap.group(1))][0]
         if self.muscles is not None:
             mu = s["muscle"]
             vectors = {"muscle_forces": mu["tendon_force"], "muscle_activations": mu["activation"],

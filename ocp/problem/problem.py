@@ -69,7 +69,8 @@ def build_problem(spec: ProblemSpec) -> Problem:
             if isinstance(v.bounds, tuple) and re.fullmatch(v.pattern, f"/q/{c}") and np.all(np.isfinite(v.bounds)):
                 fit_ranges[c] = v.bounds
     model = TorqueDriven(skeleton, actuators, spec.mode, spec.contact, where=f"{spec.file}: ",
-                         passive=spec.passive, parameters=spec.parameters, muscles=spec.muscles, fit_ranges=fit_ranges)
+                         passive=spec.passive, parameters=spec.parameters, muscles=spec.muscles, fit_ranges=fit_ranges,
+                         loops=spec.loops)
     infos = variable_infos(spec, model)
     from pathlib import Path
 

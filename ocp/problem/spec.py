@@ -63,6 +63,19 @@ class MuscleOptions:
 
 
 @dataclass(frozen=True)
+class LoopSpec:
+    """A kinematic loop closure: frame `point_a` coincides with frame `point_b` along the ground
+    axes `directions` (0 = x, 1 = y, 2 = z), held by a constraint force (an algebraic variable
+    per direction, N) acting on `point_a`'s body and, opposite, on `point_b`'s."""
+
+    name: str
+    point_a: str
+    point_b: str
+    directions: tuple[int, ...] = (0, 1, 2)
+    where: str = ""
+
+
+@dataclass(frozen=True)
 class PassiveSpec:
     """Passive joint element: generalized force −stiffness·(q − rest) − damping·qdot."""
 
@@ -161,6 +174,7 @@ class ProblemSpec:
     passive: tuple[PassiveSpec, ...] = ()
     parameters: tuple[ParameterSpec, ...] = ()
     muscles: MuscleOptions | None = None
+    loops: tuple[LoopSpec, ...] = ()
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
 
     @property
@@ -220,7 +234,18 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
     if not Path(model).is_absolute() and (Path(file).parent / model).exists():
         model = str(Path(file).parent / model)
     dyn = r.mapping(data.get("dynamics", {}) or {}, "dynamics", ("mode", "actuators", "contact", "passive",
-                                                                  "muscles"))
+                                                                  "muscles", "loops"))
+    loops = []
+    for lname, lp in _named(r, dyn.get("loops", {}) or {}, "dynamics.loops").items():
+        key = f"dynamics.loops.{lname}"
+        lp = r.mapping(lp, key, ("point_a", "point_b", "directions"), required=("point_a", "point_b"))
+        dirs = lp.get("directions", [0, 1, 2])
+        if not isinstance(dirs, list) or not dirs or any(d not in (0, 1, 2) for d in dirs) or len(set(dirs)) != len(dirs):
+            r.fail(f"{key}.directions", f"expected distinct axes among 0, 1, 2 (x, y, z), got {describe(dirs)}")
+        if dyn.get("mode", "implicit") != "implicit":
+            r.fail(key, "loop constraints need implicit dynamics (dynamics.mode: implicit)")
+        loops.append(LoopSpec(r.name(lname, key), r.name(lp["point_a"], f"{key}.point_a"),
+                              r.name(lp["point_b"], f"{key}.point_b"), tuple(dirs), r.where(key)))
     muscles = None
     if dyn.get("muscles") not in (None, False):
         mo = r.mapping({} if dyn["muscles"] is True else dyn["muscles"], "dynamics.muscles",
@@ -299,7 +324,7 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
                        final_time=tf, mesh=MeshSpec(intervals, scheme, degree), variables=variables, goals=goals,
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
                        resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters),
-                       muscles=muscles)
+                       muscles=muscles, loops=tuple(loops))
 
 
 def _interval(r: Reader, value: Any, key: str, unit: str) -> tuple[float, float]:

@@ -150,6 +150,12 @@ class Transcription:
             R = model.residual.map(npts, "thread", self.n_threads)(X, Z, U, Pm)[:, first:]
             nr = R.shape[0]
             add(R, 0.0, 0.0, lambda r, nr=nr: f"{file}: dynamics residual {r % nr} @ point {r // nr + first}")
+        for label, fn, lo, hi in getattr(model, "path_constraints", []):
+            V = fn.map(npts, "thread", self.n_threads)(X, Z, U, Pm)[:, first:]
+            nv = V.shape[0]
+            add(V, lo, hi, lambda r, label=label, nv=nv: f"{file}: {label} @ point {r // nv + first}")
+        for label, fn, lo, hi in getattr(model, "initial_constraints", []):
+            add(fn(X[:, 0], Z[:, 0], U[:, 0], P), lo, hi, lambda r, label=label: f"{file}: {label} @ point 0")
         for c in pb.constraints:
             if c.at == "path":
                 V = c.output.map(npts, "thread", self.n_threads)(X, Z, U, Pm)[:, first:]
