@@ -7,7 +7,7 @@ A model exposes named variables and CasADi Functions of one grid point's
 - ``residual(x, z, u, p) -> r`` (algebraic equations ``r = 0``; empty when none),
 - ``output(name)(x, z, u, p)`` for any named physical quantity.
 
-:class:`TorqueDriven` is a skeleton moved by ideal coordinate actuators
+:class:`MusculoskeletalDynamics` is a skeleton moved by ideal coordinate actuators
 (``tau_i = optimal_force_i * control_i``) and, when the model has contact spheres, smooth
 ground contact, and optionally by Hill-type muscles (De Groote 2016; states
 ``/muscle/<m>/activation`` and, with an elastic tendon, ``/muscle/<m>/tendon_force``
@@ -29,7 +29,7 @@ import numpy as np
 from ..errors import InputError
 from ..model.skeleton import Skeleton
 from ..model.muscles import OUTPUT_NAMES
-from ..problem.spec import ActuatorSpec, MuscleOptions
+from ..problem.spec import ActuatorSpec, DynamicsOptions
 
 INF = np.inf
 #: default bounds of muscle variables: activation and excitation (-), normalized tendon force
@@ -38,25 +38,27 @@ MUSCLE_BOUNDS = {"activation": (0.01, 1.0), "excitation": (0.01, 1.0), "tendon_f
                  "tendon_force_derivative": (-50.0, 50.0)}
 
 
-class TorqueDriven:
-    """Skeleton + ideal coordinate actuators (+ contact); see module docstring.
+class MusculoskeletalDynamics:
+    """A skeleton driven by coordinate actuators and/or muscles, with contact, passive elements,
+    parameters and loop closures; see the module docstring.
 
     Parameters
     ----------
     skeleton : Skeleton
-    actuators : sequence of ActuatorSpec
-        Actuated coordinates (exact names or regular expressions), optimal force (N m or N)
-        and control bounds (-).
-    mode : {"implicit", "explicit"}
-    contact : bool
-        Include the model's contact spheres (if any).
+    options : DynamicsOptions
+        Mode (implicit/explicit), actuators (coordinate names or regexes, optimal force N m or N,
+        control bounds), contact, passive elements, parameters, muscles, loops.
     where : str
         File/key prefix for error messages.
+    fit_ranges : dict, optional
+        Coordinate ranges over which polynomial muscle paths are fitted.
     """
 
-    def __init__(self, skeleton: Skeleton, actuators, mode: str = "implicit", contact: bool = True, where: str = "",
-                 passive=(), parameters=(), muscles: MuscleOptions | None = None,
-                 fit_ranges: dict[str, tuple[float, float]] | None = None, loops=()):
+    def __init__(self, skeleton: Skeleton, options: DynamicsOptions | None = None, where: str = "",
+                 fit_ranges: dict[str, tuple[float, float]] | None = None):
+        options = options or DynamicsOptions()
+        mode, actuators, contact = options.mode, options.actuators, options.contact
+        passive, parameters, muscles, loops = options.passive, options.parameters, options.muscles, options.loops
         self.skeleton = sk = skeleton
         self.mode = mode
         self.actuators: list[tuple[str, ActuatorSpec]] = []
@@ -108,8 +110,9 @@ class TorqueDriven:
         self.mass_parameters = [(i, par.target.split("/")[1]) for i, par in enumerate(self.parameters)
                                 if par.target.startswith("body/")]
         if self.mass_parameters and mode != "implicit":
-            raise InputError(f"{self.mass_parameters and self.parameters[self.mass_parameters[0][0]].where}.target",
-                             "body mass parameters need implicit dynamics (dynamics.mode: implicit)")
+            first = self.parameters[self.mass_parameters[0][0]]
+            raise InputError(f"{first.where}.target", "body mass parameters need implicit dynamics "
+                                                      "(dynamics.mode: implicit)")
 
     def _muscles(self, options, where, fit_ranges):
         """The selected muscles' MuscleSet and MusclePaths, or None for a torque-driven model."""

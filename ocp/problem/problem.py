@@ -5,6 +5,7 @@
 """
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import re
 import warnings
@@ -31,7 +32,7 @@ class VariableInfo:
 @dataclass(frozen=True)
 class Problem:
     spec: ProblemSpec
-    model: object  # a DynamicsModel (ocp.problem.dynamics.TorqueDriven, ...)
+    model: object  # a DynamicsModel (ocp.problem.dynamics.MusculoskeletalDynamics, ...)
     infos: dict[str, VariableInfo]
     goals: tuple[Goal, ...]
     constraints: tuple[Constraint, ...]
@@ -51,7 +52,7 @@ def build_problem(spec: ProblemSpec) -> Problem:
     """Model, variable infos, goals and constraints from a problem spec."""
     from ..model import load_model
     from ..model.skeleton import Skeleton
-    from .dynamics import TorqueDriven
+    from .dynamics import MusculoskeletalDynamics
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # .osim parts not used by torque-driven problems
@@ -68,9 +69,8 @@ def build_problem(spec: ProblemSpec) -> Problem:
         for v in spec.variables:
             if isinstance(v.bounds, tuple) and re.fullmatch(v.pattern, f"/q/{c}") and np.all(np.isfinite(v.bounds)):
                 fit_ranges[c] = v.bounds
-    model = TorqueDriven(skeleton, actuators, spec.mode, spec.contact, where=f"{spec.file}: ",
-                         passive=spec.passive, parameters=spec.parameters, muscles=spec.muscles, fit_ranges=fit_ranges,
-                         loops=spec.loops)
+    options = dataclasses.replace(spec.dynamics, actuators=tuple(actuators))
+    model = MusculoskeletalDynamics(skeleton, options, where=f"{spec.file}: ", fit_ranges=fit_ranges)
     infos = variable_infos(spec, model)
     from pathlib import Path
 

@@ -156,6 +156,20 @@ class SolverSpec:
 
 
 @dataclass(frozen=True)
+class DynamicsOptions:
+    """What drives the model: skeleton mode, actuators, contact, passive elements, parameters,
+    muscles and loop closures (the ``dynamics`` and ``parameters`` keys of a problem file)."""
+
+    mode: str = "implicit"
+    actuators: tuple[ActuatorSpec, ...] = ()
+    contact: bool = True
+    passive: tuple[PassiveSpec, ...] = ()
+    parameters: tuple[ParameterSpec, ...] = ()
+    muscles: MuscleOptions | None = None
+    loops: tuple[LoopSpec, ...] = ()
+
+
+@dataclass(frozen=True)
 class ProblemSpec:
     name: str
     file: str
@@ -176,6 +190,11 @@ class ProblemSpec:
     muscles: MuscleOptions | None = None
     loops: tuple[LoopSpec, ...] = ()
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
+
+    @property
+    def dynamics(self) -> DynamicsOptions:
+        return DynamicsOptions(self.mode, self.actuators, self.contact, self.passive, self.parameters, self.muscles,
+                               self.loops)
 
     @property
     def free_final_time(self) -> bool:
