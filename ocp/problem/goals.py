@@ -85,20 +85,12 @@ def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = Tru
         exponent = p.get("exponent", 2)
         if not isinstance(exponent, (int, float)) or isinstance(exponent, bool) or exponent < 1:
             raise InputError(f"{w}.exponent", f"expected a number >= 1, got {exponent!r}")
-        pattern = p.get("controls", ".*")
         # like Moco's MocoControlGoal: actuator controls and excitations, not the tendon-force
         # derivatives of implicit tendons (unless asked for by an explicit pattern)
-        idx = [i for i, n in enumerate(model.control_names)
-               if (re.fullmatch(pattern, n) or re.fullmatch(pattern, n.split("/")[-1]))
-               and ("controls" in p or not n.endswith("/tendon_force_derivative"))]
-        if not idx:
-            raise InputError(f"{w}.controls", f"pattern {pattern!r} matches no control; controls: "
-                                              f"{', '.join(model.control_names) or 'none'}")
-        u = ca.SX.sym("u", len(model.control_names))
+        idx = _matching_controls(model, p, w, skip_derivatives="controls" not in p)
+        x, z, u, pp = _point_symbols(model)
         sel = ca.vertcat(*[u[i] for i in idx])
         val = ca.sumsqr(sel) if exponent == 2 else ca.sum1((sel ** 2 + 1e-12) ** (exponent / 2))
-        x, z, pp = (ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
-                                                  ("p", len(model.parameter_names))))
         f = ca.Function(f"effort_{spec.name}", [x, z, u, pp], [val])
         divide = None
         if p.get("divide_by_displacement", False):  # Moco's divide_by_displacement: |Δ CoM|
@@ -123,8 +115,7 @@ def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = Tru
     if spec.type == "integral":
         out = _output(model, p["output"], w)
         exponent = p.get("exponent", 1)
-        x, z, u, pp = (ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
-                                                     ("u", len(model.control_names)), ("p", len(model.parameter_names))))
+        x, z, u, pp = _point_symbols(model)
         val = ca.sum1(out(x, z, u, pp) ** exponent)
         return Goal(spec.name, spec.weight, w, integrand=ca.Function(f"integral_{spec.name}", [x, z, u, pp], [val]))
     if spec.type == "state_tracking":
@@ -132,11 +123,7 @@ def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = Tru
     if spec.type == "contact_tracking":
         return _contact_tracking(spec, model, base_dir, fixed_time)
     if spec.type == "control_rate":
-        pattern = p.get("controls", ".*")
-        idx = [i for i, n in enumerate(model.control_names) if re.fullmatch(pattern, n)
-               or re.fullmatch(pattern, n.split("/")[-1])]
-        if not idx:
-            raise InputError(f"{w}.controls", f"pattern {pattern!r} matches no control")
+        idx = _matching_controls(model, p, w)
 
         def rates(X, Z, U, times, idx=idx):
             dU = U[idx, 1:] - U[idx, :-1]
@@ -144,6 +131,19 @@ def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = Tru
             return ca.sum2(ca.sum1(dU ** 2) / dt)  # Σ (Δu/Δt)² Δt
         return Goal(spec.name, spec.weight, w, on_grid=rates)
     raise InputError(f"{w}.type", f"goal type {spec.type!r} is not implemented yet")
+
+
+def _matching_controls(model, params, where: str, skip_derivatives: bool = False) -> list[int]:
+    """Indices of the controls matching ``params["controls"]`` (a regex over full names or their
+    last part; default all), optionally without implicit tendon-force derivatives."""
+    pattern = params.get("controls", ".*")
+    idx = [i for i, n in enumerate(model.control_names)
+           if (re.fullmatch(pattern, n) or re.fullmatch(pattern, n.split("/")[-1]))
+           and not (skip_derivatives and n.endswith("/tendon_force_derivative"))]
+    if not idx:
+        raise InputError(f"{where}.controls", f"pattern {pattern!r} matches no control; controls: "
+                                              f"{', '.join(model.control_names) or 'none'}")
+    return idx
 
 
 def _read_table(spec: GoalSpec, base_dir: str, fixed_time: bool):
@@ -288,8 +288,7 @@ def make_constraint(spec: ConstraintSpec, model) -> Constraint:
         if not isinstance(pairs, list) or not pairs:
             raise InputError(f"{spec.where}.pairs", "expected a list of [output, output] pairs")
         diffs = []
-        args = [ca.SX.sym(k, n) for k, n in (("x", len(model.state_names)), ("z", len(model.algebraic_names)),
-                                              ("u", len(model.control_names)), ("p", len(model.parameter_names)))]
+        args = _point_symbols(model)
         for i, pair in enumerate(pairs):
             if not (isinstance(pair, (list, tuple)) and len(pair) == 2):
                 raise InputError(f"{spec.where}.pairs[{i}]", f"expected [output, output], got {pair!r}")
