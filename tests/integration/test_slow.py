@@ -1,0 +1,38 @@
+"""Long solves (``pytest -m slow``): full-size problems that take minutes."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ocp.problem.spec import load_problem_spec
+from ocp.run import Run
+
+ROOT = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.slow
+
+
+def test_gait_tracking_coarse_mesh():
+    """problems/gait/track_2d.yaml at 25 intervals from the reference as guess (measured: 671
+    iterations, 142 s; joint-angle RMS 2.9–11.6 deg, pelvis_tx 42 mm)."""
+    from ocp.cli import _table_guess
+    from ocp.io.sto import read_sto
+
+    ref_file = ROOT / "models/opensim/data/referenceCoordinates.sto"
+    run = Run.build(load_problem_spec(ROOT / "problems/gait/track_2d.yaml", {"mesh.intervals": 25}), print_level=0)
+    sol = run.solve(guess=_table_guess(run, ref_file))
+    assert sol.success, sol.status
+    time, cols, _ = read_sto(ref_file)
+    for column, values in cols.items():
+        name = "/q/" + column.split("/")[3]
+        rms = np.sqrt(np.mean((sol.get(name) - np.interp(sol.time, time, values)) ** 2))
+        limit = 0.06 if name in ("/q/pelvis_tx", "/q/pelvis_ty") else np.radians(15)
+        assert rms < limit, (name, rms)
+
+
+def test_arm_reach_with_exact_wrapping_paths():
+    """problems/arm/reach.yaml with the exact (smooth-wrapping) paths instead of the surrogate."""
+    spec = load_problem_spec(ROOT / "problems/arm/reach.yaml", {"dynamics.muscles.paths": "exact"})
+    sol = Run.build(spec, print_level=0).solve()
+    assert sol.success, sol.status
