@@ -25,22 +25,10 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.append(str(Path(__file__).resolve().parent))  # after ROOT: bench/ocp.py must not shadow ocp
 
-BATCH = 2000
+from _timing import mapped_eval_us  # noqa: E402
 
-
-def _eval_us(f, args) -> float:
-    import casadi as ca
-
-    fm = f.map(BATCH)
-    batch = [ca.DM(np.repeat(np.asarray(a, float).reshape(-1, 1), BATCH, axis=1)) for a in args]
-    fm(*batch)
-    best = np.inf
-    for _ in range(5):
-        t = time.perf_counter()
-        fm(*batch)
-        best = min(best, time.perf_counter() - t)
-    return best / BATCH * 1e6
 
 
 def bench_model(path: Path) -> dict:
@@ -82,9 +70,9 @@ def bench_model(path: Path) -> dict:
            "lengths_instructions": int(paths.lengths.n_instructions()),
            "moment_arms_instructions": int(paths.moment_arms.n_instructions()),
            "all_instructions": int(f.n_instructions()),
-           "lengths_us": _eval_us(paths.lengths, (qn,)),
-           "lengths_moment_arms_us": _eval_us(paths.lengths_and_moment_arms, (qn,)),
-           "all_us": _eval_us(f, args)}
+           "lengths_us": mapped_eval_us(paths.lengths, (qn,)),
+           "lengths_moment_arms_us": mapped_eval_us(paths.lengths_and_moment_arms, (qn,)),
+           "all_us": mapped_eval_us(f, args)}
     return row
 
 

@@ -24,24 +24,10 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.append(str(Path(__file__).resolve().parent))  # after ROOT: bench/ocp.py must not shadow ocp
 
-BATCH = 2000
+from _timing import mapped_eval_us  # noqa: E402
 
-
-def _eval_us(f, args) -> float:
-    fm = f.map(BATCH)
-    batch = [np.repeat(np.atleast_2d(np.asarray(a, float)).reshape(-1, 1), BATCH, axis=1) if np.ndim(a) <= 1
-             else np.tile(a, (1, BATCH)) for a in args]
-    import casadi as ca
-
-    batch = [ca.DM(b) for b in batch]  # convert once: time the evaluation, not numpy → DM
-    fm(*batch)
-    best = np.inf
-    for _ in range(5):
-        t = time.perf_counter()
-        fm(*batch)
-        best = min(best, time.perf_counter() - t)
-    return best / BATCH * 1e6
 
 
 def bench_model(path: Path) -> dict:
@@ -73,7 +59,7 @@ def bench_model(path: Path) -> dict:
         except RuntimeError:  # coupled models: forward dynamics holds an MX linear solve
             fe = f
         row[f"{key}_instructions"] = int(fe.n_instructions())
-        row[f"{key}_us"] = _eval_us(fe, args)
+        row[f"{key}_us"] = mapped_eval_us(fe, args)
     return row
 
 
