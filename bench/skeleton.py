@@ -29,7 +29,6 @@ sys.path.append(str(Path(__file__).resolve().parent))  # after ROOT: bench/ocp.p
 from _timing import mapped_eval_us  # noqa: E402
 
 
-
 def bench_model(path: Path) -> dict:
     from ocp.model import load_model
     from ocp.model.skeleton import Skeleton

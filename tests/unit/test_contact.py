@@ -8,15 +8,11 @@ soname (libcasadi.so.3.7) as the casadi wheel, so the two cannot be imported in 
 from __future__ import annotations
 
 import importlib.util
-import json
-import subprocess
-import sys
 import textwrap
 
 import casadi as ca
 import numpy as np
 import pytest
-
 from ocp.model import contact
 from ocp.model.contact import (
     SmoothContactParameters,
@@ -25,6 +21,7 @@ from ocp.model.contact import (
     smooth_saturation,
     sphere_half_space_force,
 )
+from opensim_oracle import opensim_json
 
 if importlib.util.find_spec("opensim") is None:  # pytest.importorskip would load its libcasadi here
     pytest.skip("opensim is not installed", allow_module_level=True)
@@ -204,16 +201,7 @@ def reference() -> dict:
         "sweep": (PARAMS, _sweep_states(PARAMS)),
         "sweep_gait": (GAIT_PARAMS, _sweep_states(GAIT_PARAMS)),
     }
-    proc = subprocess.run(
-        [sys.executable, "-c", OPENSIM_SCRIPT],
-        input=json.dumps([_case(p, s) for p, s in cases.values()]),
-        capture_output=True, text=True, check=False, timeout=300,
-    )
-    if proc.returncode != 0:
-        if "ImportError" in proc.stderr or "ModuleNotFoundError" in proc.stderr:
-            pytest.skip(f"opensim cannot be imported: {proc.stderr.strip().splitlines()[-1]}")
-        raise RuntimeError(f"OpenSim reference script failed:\n{proc.stderr}")
-    out = json.loads(proc.stdout)
+    out = opensim_json(OPENSIM_SCRIPT, [_case(p, s) for p, s in cases.values()])
     out["cases"] = {
         name: dict(result, params=p, inputs=s)
         for (name, (p, s)), result in zip(cases.items(), out["cases"])
@@ -424,7 +412,6 @@ def test_model_contact_forces_enter_dynamics_as_body_wrenches():
     from pathlib import Path
 
     import numpy as np
-
     from ocp.model import load_model
     from ocp.model.contact import contact_forces_function
     from ocp.model.skeleton import Skeleton

@@ -11,11 +11,8 @@ here for the same reason: after casadi it would fail to import and silently skip
 """
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import subprocess
-import sys
 import textwrap
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -25,7 +22,6 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from ocp.errors import InputError
 from ocp.model.functions import (
     FUNCTION_TYPES,
@@ -39,6 +35,7 @@ from ocp.model.functions import (
     function_from_osim,
     function_from_spec,
 )
+from opensim_oracle import HAVE_OPENSIM, run_opensim
 
 GAIT10 = Path(__file__).resolve().parents[2] / "models" / "opensim" / "gait10dof18musc.osim"
 RTOL = 1e-12
@@ -117,15 +114,10 @@ OPENSIM_SCRIPT = textwrap.dedent(
 
 def opensim_evaluate(cases: list[dict], tmp_path: Path) -> list[dict]:
     """OpenSim's class name, value, first and second derivative at each case's ``x``."""
-    if importlib.util.find_spec("opensim") is None:
+    if not HAVE_OPENSIM:
         pytest.skip("opensim is not installed")
     out = tmp_path / "opensim_results.json"
-    proc = subprocess.run([sys.executable, "-c", OPENSIM_SCRIPT], input=json.dumps({"cases": cases, "out": str(out)}),
-                          capture_output=True, text=True, check=False, timeout=300)
-    if proc.returncode != 0:
-        if "ImportError" in proc.stderr or "ModuleNotFoundError" in proc.stderr:
-            pytest.skip(f"opensim cannot be imported: {proc.stderr.strip().splitlines()[-1]}")
-        raise RuntimeError(f"OpenSim reference script failed (exit {proc.returncode}):\n{proc.stderr}")
+    run_opensim(OPENSIM_SCRIPT, {"cases": cases, "out": str(out)})
     return json.loads(out.read_text())
 
 

@@ -6,11 +6,7 @@ soname as the casadi wheel, so the two cannot be imported in one process.
 
 from __future__ import annotations
 
-import importlib.util
-import json
 import math
-import subprocess
-import sys
 import textwrap
 
 import casadi as ca
@@ -18,10 +14,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from ocp.model import muscle_curves as mc
+from opensim_oracle import HAVE_OPENSIM, opensim_json
 
-HAVE_OPENSIM = importlib.util.find_spec("opensim") is not None  # no import: it would load its libcasadi
 needs_opensim = pytest.mark.skipif(not HAVE_OPENSIM, reason="opensim is not installed")
 
 # (active_force_width_scale, passive_fiber_strain_at_one_norm_force, tendon_strain_at_one_norm_force)
@@ -79,16 +74,7 @@ def opensim_curves():
         "FT": NORM_TENDON_FORCES.tolist(),
         "dFT": NORM_TENDON_FORCE_DERIVATIVES.tolist(),
     }
-    proc = subprocess.run(
-        [sys.executable, "-c", OPENSIM_SCRIPT],
-        input=json.dumps(spec),
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stderr
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    return opensim_json(OPENSIM_SCRIPT, spec, timeout=120, skip_import_errors=False)
 
 
 def _assert_close(ours, ref, what, rtol=1e-12):

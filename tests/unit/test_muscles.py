@@ -11,21 +11,16 @@ soname as the casadi wheel, so the two cannot be imported in one process.
 
 from __future__ import annotations
 
-import importlib.util
-import json
-import subprocess
-import sys
 import textwrap
 
 import casadi as ca
 import numpy as np
 import pytest
-
 from ocp.errors import InputError
 from ocp.model import muscle_curves as mc
 from ocp.model.muscles import OUTPUT_NAMES, MuscleParameters, MuscleSet, TendonMode
+from opensim_oracle import HAVE_OPENSIM, opensim_json
 
-HAVE_OPENSIM = importlib.util.find_spec("opensim") is not None  # no import: it would load its libcasadi
 needs_opensim = pytest.mark.skipif(not HAVE_OPENSIM, reason="opensim is not installed")
 
 # Test muscles: pennate with defaults; non-default everything (with fibre damping); parallel-
@@ -154,16 +149,7 @@ OPENSIM_SCRIPT = textwrap.dedent(
 
 def run_opensim(muscles: list[dict], cases: list[dict]) -> list[dict]:
     spec = {"muscles": muscles, "cases": cases, "getters": GETTERS}
-    proc = subprocess.run(
-        [sys.executable, "-c", OPENSIM_SCRIPT],
-        input=json.dumps(spec),
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    return opensim_json(OPENSIM_SCRIPT, spec, timeout=120, skip_import_errors=False)
 
 
 def opensim_muscle(name: str, mode: str, params: MuscleParameters = PARAMS) -> dict:

@@ -31,10 +31,6 @@ Conventions reconciled in the OpenSim script:
 from __future__ import annotations
 
 import dataclasses
-
-import importlib.util
-import json
-import subprocess
 import sys
 import textwrap
 import warnings
@@ -42,11 +38,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from ocp.errors import InputError
 from ocp.model import load_model
 from ocp.model.osim import UnsupportedOsimWarning, load_osim
 from ocp.model.skeleton import Skeleton
+from opensim_oracle import HAVE_OPENSIM, opensim_json
 
 ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = ["2D_gait", "gait10dof18musc", "squatToStand_3dof9musc", "arm26"]
@@ -55,7 +51,6 @@ N_SAMPLES = 20
 TOL_KINEMATICS = 1e-9  # m, and rotation matrix entries
 TOL_DYNAMICS = 1e-8  # relative
 
-HAVE_OPENSIM = importlib.util.find_spec("opensim") is not None
 needs_opensim = pytest.mark.skipif(not HAVE_OPENSIM, reason="opensim is not installed")
 
 # Reads {"models": {name: path}, "zoo": path, "n": int, "seed": int} on stdin, builds the zoo
@@ -282,10 +277,7 @@ def reference(tmp_path_factory) -> dict:
     paths = {m: str(ROOT / "models" / "opensim" / f"{m}.osim") for m in SHIPPED}
     paths["zoo"] = str(zoo)
     request = {"models": paths, "zoo": str(zoo), "n": N_SAMPLES, "seed": 20240601}
-    proc = subprocess.run([sys.executable, "-c", OPENSIM_SCRIPT], input=json.dumps(request), capture_output=True,
-                          text=True, timeout=300, check=False)
-    assert proc.returncode == 0, proc.stderr[-4000:]
-    results = json.loads(proc.stdout.rsplit("@@JSON@@", 1)[1])
+    results = opensim_json(OPENSIM_SCRIPT, request, skip_import_errors=False)
     for name, path in paths.items():
         # the couplers removed: every coordinate free, as in these OpenSim samples (which set
         # each coordinate without assembling); the coupled skeleton is tested further below

@@ -29,11 +29,7 @@ OpenSim parts are skipped when ``importlib.util.find_spec("opensim") is None``.
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
-import json
 import re
-import subprocess
-import sys
 import textwrap
 import warnings
 from pathlib import Path
@@ -41,7 +37,6 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pytest
-
 from ocp.errors import InputError
 from ocp.model import load_model
 from ocp.model.functions import Linear
@@ -56,6 +51,7 @@ from ocp.model.paths import (
 )
 from ocp.model.skeleton import Skeleton
 from ocp.model.spec import CouplerSpec
+from opensim_oracle import HAVE_OPENSIM, opensim_json
 
 ROOT = Path(__file__).resolve().parents[2]
 MODELS = ["2D_gait", "gait10dof18musc", "arm26", "squatToStand_3dof9musc"]
@@ -68,7 +64,6 @@ OPENSIM_ALGORITHM = {("arm26", "TRIlong"), ("squatToStand_3dof9musc", "med_gas_r
 SINGLE_WRAPS = [("squat_shank", "squatToStand_3dof9musc", "med_gas_r", ["pathwrap"]),
                 ("squat_condyles", "squatToStand_3dof9musc", "med_gas_r", ["pathwrap_0"])]
 
-HAVE_OPENSIM = importlib.util.find_spec("opensim") is not None
 needs_opensim = pytest.mark.skipif(not HAVE_OPENSIM, reason="opensim is not installed")
 
 # Reads {"jobs": [{"name", "path", "poses": [{"q", "v", "activation"?}], "enforce_constraints",
@@ -239,13 +234,7 @@ def build_reference(tmp: Path) -> dict:
         job_poses.append({"q": qd, "v": vd, "activation": dict(zip(paths.names, a.tolist()))})
     jobs.append({"name": "equilibrium", "path": str(cases["2D_gait"]), "poses": job_poses,
                  "compliant_tendons": True})
-    proc = subprocess.run([sys.executable, "-c", OPENSIM_SCRIPT], input=json.dumps({"jobs": jobs}),
-                          capture_output=True, text=True, check=False, timeout=600)
-    if proc.returncode != 0:
-        if "ImportError" in proc.stderr or "ModuleNotFoundError" in proc.stderr:
-            pytest.skip(f"opensim cannot be imported: {proc.stderr.strip().splitlines()[-1]}")
-        raise RuntimeError(f"OpenSim reference script failed:\n{proc.stderr}")
-    out = json.loads(proc.stdout.split("@@JSON@@", 1)[1])
+    out = opensim_json(OPENSIM_SCRIPT, {"jobs": jobs}, timeout=600)
     return {"version": out["version"], "built": built, "osim": out["models"], "states": states}
 
 
@@ -358,9 +347,7 @@ def test_wrapped_moment_arms_are_opensim_length_derivatives(reference):
                     job_poses.append({"q": qd, "v": vd})
             job = {"name": "fd", "path": str(ROOT / "models" / "opensim" / f"{model}.osim"), "poses": job_poses,
                    "enforce_constraints": bool(spec.couplers)}
-            proc = subprocess.run([sys.executable, "-c", OPENSIM_SCRIPT], input=json.dumps({"jobs": [job]}),
-                                  capture_output=True, text=True, check=True, timeout=300)
-            out = json.loads(proc.stdout.split("@@JSON@@", 1)[1])["models"]["fd"]
+            out = opensim_json(OPENSIM_SCRIPT, {"jobs": [job]}, skip_import_errors=False)["models"]["fd"]
             fd = np.array([-(out[2 * j]["length"][muscle] - out[2 * j + 1]["length"][muscle]) / (2 * h)
                            for j in range(paths.n_q)])
             assert max(errors) > 1e-4  # the case is a documented one
@@ -419,9 +406,7 @@ def test_conditional_switch_band(tmp_path):
         qd, vd = _opensim_values(paths, q, np.zeros(paths.n_q))
         poses.append({"q": qd, "v": vd})
     job = {"name": "band", "path": str(ROOT / "models" / "opensim" / "2D_gait.osim"), "poses": poses}
-    proc = subprocess.run([sys.executable, "-c", OPENSIM_SCRIPT], input=json.dumps({"jobs": [job]}),
-                          capture_output=True, text=True, check=True, timeout=300)
-    osim = json.loads(proc.stdout.split("@@JSON@@", 1)[1])["models"]["band"]
+    osim = opensim_json(OPENSIM_SCRIPT, {"jobs": [job]}, skip_import_errors=False)["models"]["band"]
     by_switch: dict = {}
     for (muscle, end, offset, q), r in zip(cases, osim):
         by_switch.setdefault((muscle, end), {})[offset] = (float(paths.lengths(q)[paths.names.index(muscle)]),

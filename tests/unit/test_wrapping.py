@@ -11,19 +11,16 @@ cannot share a process); that part is skipped when opensim is not installed.
 from __future__ import annotations
 
 import importlib.util
-import json
-import subprocess
-import sys
 import textwrap
 
 import casadi as ca
 import numpy as np
 import pytest
+from ocp.model import wrapping as w
+from opensim_oracle import opensim_json
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq, least_squares, minimize
 from scipy.spatial.transform import Rotation
-
-from ocp.model import wrapping as w
 
 EPS = w.DEFAULT_SMOOTHING
 RADII = np.array([0.03, 0.05, 0.08])  # m, a general ellipsoid
@@ -680,10 +677,7 @@ def opensim_results():
             cases.append({"kind": kind, **size, "translation": list(WRAP_TRANSLATION),
                           "rotation": list(WRAP_ROTATION), "quadrant": "all", "angles": [0.0],
                           "origin": list(_wrap_to_ground(P)), "insertion": list(_wrap_to_ground(S))})
-    run = subprocess.run([sys.executable, "-c", OPENSIM_SCRIPT], input=json.dumps(cases),
-                         capture_output=True, text=True, timeout=120, check=False)
-    assert run.returncode == 0, run.stderr
-    return cases, json.loads(run.stdout)
+    return cases, opensim_json(OPENSIM_SCRIPT, cases, timeout=120, skip_import_errors=False)
 
 
 def _opensim_frame_points(result, state):
