@@ -36,8 +36,6 @@ def from_bounds(problem, nlp, linear: bool = False) -> Trajectory:
             a = _mid(*info.initial) if info.initial is not None else mid
             b = _mid(*info.final) if info.final is not None else mid
             out[i] = a + (b - a) * s if (use_endpoints and linear) else mid
-            if use_endpoints and not linear:
-                out[i] = mid
         return out
 
     X = rows(lay.state_names, lay.n_points, True)
