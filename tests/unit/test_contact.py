@@ -7,7 +7,6 @@ soname (libcasadi.so.3.7) as the casadi wheel, so the two cannot be imported in 
 
 from __future__ import annotations
 
-import importlib.util
 import textwrap
 
 import casadi as ca
@@ -22,9 +21,6 @@ from ocp.model.contact import (
     sphere_half_space_force,
 )
 from opensim_oracle import opensim_json
-
-if importlib.util.find_spec("opensim") is None:  # pytest.importorskip would load its libcasadi here
-    pytest.skip("opensim is not installed", allow_module_level=True)
 
 RADIUS = 0.04  # m
 SPHERE_LOCATION = [0.05, -0.03, 0.02]  # m, in the body frame

@@ -35,7 +35,7 @@ from ocp.model.functions import (
     function_from_osim,
     function_from_spec,
 )
-from opensim_oracle import HAVE_OPENSIM, run_opensim
+from opensim_oracle import opensim_json
 
 GAIT10 = Path(__file__).resolve().parents[2] / "models" / "opensim" / "gait10dof18musc.osim"
 RTOL = 1e-12
@@ -45,8 +45,8 @@ for that function): relative where the value is not near a zero crossing."""
 # ---------------------------------------------------------------------------------------------
 # OpenSim reference (subprocess)
 # ---------------------------------------------------------------------------------------------
-# Reads {"cases": [...], "out": path} as JSON on stdin and writes one result per case to `out`
-# (stdout is not used: OpenSim prints warnings there while loading models). A case builds an
+# Reads {"cases": [...]} as JSON on stdin and prints "@@JSON@@" and one result per case (after
+# the marker: OpenSim prints warnings on stdout while loading models). A case builds an
 # OpenSim function from a spec with OpenSim's Python classes ("spec"), from XML text read by
 # OpenSim's own deserializer ("xml"), or takes a CustomJoint transform of a model ("model").
 OPENSIM_SCRIPT = textwrap.dedent(
@@ -106,19 +106,14 @@ OPENSIM_SCRIPT = textwrap.dedent(
             "d1": [f.calcDerivative(d1, x) for x in xs],
             "d2": [f.calcDerivative(d2, x) for x in xs],
         })
-    with open(request["out"], "w") as out:
-        json.dump(results, out)
+    print("@@JSON@@" + json.dumps(results))
     """
 )
 
 
-def opensim_evaluate(cases: list[dict], tmp_path: Path) -> list[dict]:
+def opensim_evaluate(cases: list[dict]) -> list[dict]:
     """OpenSim's class name, value, first and second derivative at each case's ``x``."""
-    if not HAVE_OPENSIM:
-        pytest.skip("opensim is not installed")
-    out = tmp_path / "opensim_results.json"
-    run_opensim(OPENSIM_SCRIPT, {"cases": cases, "out": str(out)})
-    return json.loads(out.read_text())
+    return opensim_json(OPENSIM_SCRIPT, {"cases": cases})
 
 
 # ---------------------------------------------------------------------------------------------
@@ -247,10 +242,9 @@ def spec_to_osim_xml(spec: dict, name: str | None = "function") -> str:
 # Against OpenSim
 # ---------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
-def opensim_results(tmp_path_factory):
+def opensim_results():
     """OpenSim results for every SPEC_CASES entry, built from Python objects and from XML,
     plus the natural_cubic_spline variants (XML only: OpenSim 4.6 has no Python class)."""
-    tmp = tmp_path_factory.mktemp("opensim")
     cases = []
     for name, spec in SPEC_CASES.items():
         xs = sample_points(_x_range(spec))
@@ -260,7 +254,7 @@ def opensim_results(tmp_path_factory):
             natural = dict(spec, type="natural_cubic_spline")
             cases.append({"name": name + "_natural", "kind": "xml", "xml": spec_to_osim_xml(natural), "x": xs,
                           "spec": natural})
-    results = opensim_evaluate(cases, tmp)
+    results = opensim_evaluate(cases)
     return {(c["name"], c["kind"]): dict(r, case=c) for c, r in zip(cases, results)}
 
 
@@ -291,14 +285,14 @@ def test_natural_cubic_spline_is_opensims_simm_spline(opensim_results, name):
     assert_matches_opensim(fn, result["case"]["x"], result)
 
 
-def test_end_knot_tolerance_of_opensim(tmp_path):
+def test_end_knot_tolerance_of_opensim():
     """Within 2e-13 (ROUNDOFF_ERROR) of an end knot OpenSim returns y[0] (y[-1]) exactly; here
     the end segment's cubic is used, which differs by at most 2e-13 * |slope|."""
     spec = SPEC_CASES["spline_4_points"]  # y[0] = 0: no relative comparison possible there
     fn = function_from_spec(spec, "spline_4_points")
     lo, hi = spec["x"][0], spec["x"][-1]
     xs = [lo + 1e-13, lo + 2e-13, hi - 1e-13, hi - 2e-13]
-    (result,) = opensim_evaluate([{"kind": "spec", "spec": spec, "x": xs}], tmp_path)
+    (result,) = opensim_evaluate([{"kind": "spec", "spec": spec, "x": xs}])
     assert result["value"] == [spec["y"][0], spec["y"][0], spec["y"][-1], spec["y"][-1]]
     slopes = fn.coefficients[0]
     for x, ref, slope in zip(xs, result["value"], [slopes[0]] * 2 + [slopes[-1]] * 2):
@@ -314,7 +308,7 @@ def _custom_joint_axis(root: ET.Element, joint: str, axis: str) -> ET.Element:
 
 
 @pytest.mark.skipif(not GAIT10.is_file(), reason=f"{GAIT10} not found")
-def test_gait10dof18musc_knee_splines_match_opensim_model(tmp_path):
+def test_gait10dof18musc_knee_splines_match_opensim_model():
     """The knee translations of gait10dof18musc.osim read by function_from_osim against the
     functions of the model loaded by OpenSim."""
     root = ET.parse(GAIT10).getroot()
@@ -325,14 +319,14 @@ def test_gait10dof18musc_knee_splines_match_opensim_model(tmp_path):
             functions.append(fn)
             xs = sample_points(fn.x if isinstance(fn, SimmSpline) else [-2.0944, 2.0944])
             cases.append({"kind": "model", "path": str(GAIT10), "joint": joint, "axis": axis, "x": xs})
-    results = opensim_evaluate(cases, tmp_path)
+    results = opensim_evaluate(cases)
     assert [type(f).__name__ for f in functions[:3]] == ["Linear", "SimmSpline", "SimmSpline"]
     for fn, case, result in zip(functions, cases, results):
         assert_matches_opensim(fn, case["x"], result)
 
 
 @pytest.mark.skipif(not GAIT10.is_file(), reason=f"{GAIT10} not found")
-def test_every_gait10dof18musc_function_matches_opensim(tmp_path):
+def test_every_gait10dof18musc_function_matches_opensim():
     """Every function element of gait10dof18musc.osim (joints and moving path points), each
     given to OpenSim's deserializer as XML."""
     root = ET.parse(GAIT10).getroot()
@@ -342,7 +336,7 @@ def test_every_gait10dof18musc_function_matches_opensim(tmp_path):
     cases = [{"kind": "xml", "xml": ET.tostring(e, encoding="unicode"),
               "x": sample_points(f.x if isinstance(f, SimmSpline) else [-2.0944, 2.0944])}
              for e, f in zip(elements, functions)]
-    for fn, case, result in zip(functions, cases, opensim_evaluate(cases, tmp_path)):
+    for fn, case, result in zip(functions, cases, opensim_evaluate(cases)):
         assert_matches_opensim(fn, case["x"], result)
 
 

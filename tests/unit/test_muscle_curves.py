@@ -15,9 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from ocp.model import muscle_curves as mc
-from opensim_oracle import HAVE_OPENSIM, opensim_json
-
-needs_opensim = pytest.mark.skipif(not HAVE_OPENSIM, reason="opensim is not installed")
+from opensim_oracle import needs_opensim, opensim_json
 
 # (active_force_width_scale, passive_fiber_strain_at_one_norm_force, tendon_strain_at_one_norm_force)
 CONFIGS = [(1.0, 0.6, 0.049), (1.7, 0.45, 0.1), (1.2, 0.9, 0.02)]

@@ -19,9 +19,7 @@ import pytest
 from ocp.errors import InputError
 from ocp.model import muscle_curves as mc
 from ocp.model.muscles import OUTPUT_NAMES, MuscleParameters, MuscleSet, TendonMode
-from opensim_oracle import HAVE_OPENSIM, opensim_json
-
-needs_opensim = pytest.mark.skipif(not HAVE_OPENSIM, reason="opensim is not installed")
+from opensim_oracle import needs_opensim, opensim_json
 
 # Test muscles: pennate with defaults; non-default everything (with fibre damping); parallel-
 # fibred without passive force.
@@ -248,8 +246,6 @@ def comparison():
         ]
     )
     cases["equilibrium"] = eq
-    if not HAVE_OPENSIM:
-        return {"cases": cases, "eq_ntf": eq_ntf, "opensim": None}
     muscles = [opensim_muscle(n, mode) for mode in ("rigid", "implicit", "explicit") for n in MUSCLE_NAMES]
     os_cases = []
     for mode in ("rigid", "implicit", "explicit"):

@@ -42,7 +42,7 @@ from ocp.errors import InputError
 from ocp.model import load_model
 from ocp.model.osim import UnsupportedOsimWarning, load_osim
 from ocp.model.skeleton import Skeleton
-from opensim_oracle import HAVE_OPENSIM, opensim_json
+from opensim_oracle import needs_opensim, opensim_json
 
 ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = ["2D_gait", "gait10dof18musc", "squatToStand_3dof9musc", "arm26"]
@@ -51,10 +51,9 @@ N_SAMPLES = 20
 TOL_KINEMATICS = 1e-9  # m, and rotation matrix entries
 TOL_DYNAMICS = 1e-8  # relative
 
-needs_opensim = pytest.mark.skipif(not HAVE_OPENSIM, reason="opensim is not installed")
-
 # Reads {"models": {name: path}, "zoo": path, "n": int, "seed": int} on stdin, builds the zoo
-# model and writes it to the "zoo" path, then prints "@@JSON@@" and the results as JSON.
+# model and writes it to the "zoo" path, then prints "@@JSON@@" and {"zoo_osim": the zoo model's
+# text, "models": {name: results}} as JSON (the text rebuilds the zoo from a stored answer).
 OPENSIM_SCRIPT = textwrap.dedent(
     r"""
     import json, sys
@@ -257,7 +256,9 @@ OPENSIM_SCRIPT = textwrap.dedent(
     rng = np.random.default_rng(request["seed"])
     build_zoo(request["zoo"], rng)
     results = {name: run(path, request["n"], rng) for name, path in request["models"].items()}
-    sys.stdout.write("\n@@JSON@@" + json.dumps(results))
+    with open(request["zoo"]) as f:
+        zoo = f.read()
+    sys.stdout.write("\n@@JSON@@" + json.dumps({"zoo_osim": zoo, "models": results}))
     """
 )
 
@@ -271,13 +272,13 @@ def _load(path: Path):
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory) -> dict:
     """OpenSim results for every model (one subprocess) and the sinew Skeletons."""
-    if not HAVE_OPENSIM:
-        pytest.skip("opensim is not installed")
     zoo = tmp_path_factory.mktemp("osim") / "zoo.osim"
     paths = {m: str(ROOT / "models" / "opensim" / f"{m}.osim") for m in SHIPPED}
     paths["zoo"] = str(zoo)
     request = {"models": paths, "zoo": str(zoo), "n": N_SAMPLES, "seed": 20240601}
-    results = opensim_json(OPENSIM_SCRIPT, request, skip_import_errors=False)
+    out = opensim_json(OPENSIM_SCRIPT, request, skip_import_errors=False)
+    zoo.write_text(out["zoo_osim"])  # already written by live OpenSim; not by a stored answer
+    results = out["models"]
     for name, path in paths.items():
         # the couplers removed: every coordinate free, as in these OpenSim samples (which set
         # each coordinate without assembling); the coupled skeleton is tested further below

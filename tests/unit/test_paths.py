@@ -23,8 +23,8 @@ moment-arm bound times the 1-norm of the speeds.
   residual solved at sinew's path length and speed) equal OpenSim's
   ``computeInitialFiberEquilibrium`` at 25 (q, speed, activation) states to 1e-6 relative.
 
-OpenSim runs in a subprocess (its wheel bundles a libcasadi that clashes with casadi's); the
-OpenSim parts are skipped when ``importlib.util.find_spec("opensim") is None``.
+OpenSim runs in a subprocess (its wheel bundles a libcasadi that clashes with casadi's); without
+opensim the stored answers of ``tests/data/opensim_reference/`` are used (tests/opensim_oracle.py).
 """
 from __future__ import annotations
 
@@ -51,7 +51,7 @@ from ocp.model.paths import (
 )
 from ocp.model.skeleton import Skeleton
 from ocp.model.spec import CouplerSpec
-from opensim_oracle import HAVE_OPENSIM, opensim_json
+from opensim_oracle import needs_opensim, opensim_json
 
 ROOT = Path(__file__).resolve().parents[2]
 MODELS = ["2D_gait", "gait10dof18musc", "arm26", "squatToStand_3dof9musc"]
@@ -63,8 +63,6 @@ OPENSIM_ALGORITHM = {("arm26", "TRIlong"), ("squatToStand_3dof9musc", "med_gas_r
 #: (label, model, muscle, path wraps to keep): single-wrap variants of those muscles.
 SINGLE_WRAPS = [("squat_shank", "squatToStand_3dof9musc", "med_gas_r", ["pathwrap"]),
                 ("squat_condyles", "squatToStand_3dof9musc", "med_gas_r", ["pathwrap_0"])]
-
-needs_opensim = pytest.mark.skipif(not HAVE_OPENSIM, reason="opensim is not installed")
 
 # Reads {"jobs": [{"name", "path", "poses": [{"q", "v", "activation"?}], "enforce_constraints",
 # "compliant_tendons"}]} on stdin; prints {"version", "models": {name: [per pose results]}}.
@@ -200,8 +198,6 @@ def _documented_deviations() -> dict[tuple[str, str], tuple[float, float]]:
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory) -> dict:
     """sinew paths and poses for each model (and single-wrap variants) and OpenSim's results."""
-    if not HAVE_OPENSIM:
-        pytest.skip("opensim is not installed")
     return build_reference(tmp_path_factory.mktemp("paths"))
 
 

@@ -5,12 +5,11 @@ path length over the tangent points, constrained to keep the segments outside (c
 sphere); tangency by root finding and the arc by adaptive quadrature (the ellipsoid's
 symmetry plane); geodesics on the ellipsoid by shooting on the geodesic ODE. OpenSim runs
 in a subprocess (its wheel bundles a libcasadi with the casadi wheel's soname, so the two
-cannot share a process); that part is skipped when opensim is not installed.
+cannot share a process); without opensim its stored answers are used (tests/opensim_oracle.py).
 """
 
 from __future__ import annotations
 
-import importlib.util
 import textwrap
 
 import casadi as ca
@@ -663,8 +662,6 @@ SPHERE_CASES = [  # (P, S) in the sphere's frame (m), R = 4 cm
 
 @pytest.fixture(scope="module")
 def opensim_results():
-    if importlib.util.find_spec("opensim") is None:  # not importorskip: it would load its libcasadi
-        pytest.skip("opensim is not installed")
     cases = [{"kind": "cylinder", "radius": 0.04, "length": 1.0, "translation": [0.01, 0.005, 0.0],
               "rotation": [0.0, 0.0, 0.3], "quadrant": quadrant, "origin": [-0.2, 0.06, 0.0],
               "insertion": [0.25, 0.0, rise], "angles": OPENSIM_ANGLES + ([2.25] if quadrant == "-y" else [])}
