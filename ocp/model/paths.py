@@ -448,6 +448,15 @@ class MusclePaths:
         weight = weight * gates
         return D + weight * (W - D), weight, T1, T2
 
+    def wrapped_segment(self, wrap: WrapSpec, frame, P, S):
+        """(length, weight, T1, T2) of the path from P to S (ground, m) over one wrap object whose
+        frame has pose ``frame = (origin, rotation)`` in ground: the smoothed length (m), the
+        wrap weight (0 straight … 1 wrapped, see :meth:`_wrap_segment`) and the tangent points
+        T1 (nearer P) and T2 (nearer S), in ground (m)."""
+        o, R = frame
+        length, weight, T1, T2 = self._wrap_segment(wrap, ca.mtimes(R.T, P - o), ca.mtimes(R.T, S - o))
+        return length, weight, o + ca.mtimes(R, T1), o + ca.mtimes(R, T2)
+
     def _chain_length(self, P, S, wraps, frames):
         """Length from P to S (ground, 3-vectors) over several wraps in order (Gauss–Seidel).
 
@@ -473,9 +482,7 @@ class MusclePaths:
         objects = [self.wrap_objects[w.wrap_object] for w in wraps]
 
         def run(k, a, b):
-            o, R = frames[k]
-            length, weight, T1, T2 = self._wrap_segment(objects[k], ca.mtimes(R.T, a - o), ca.mtimes(R.T, b - o))
-            T1, T2 = o + ca.mtimes(R, T1), o + ca.mtimes(R, T2)
+            length, weight, T1, T2 = self.wrapped_segment(objects[k], frames[k], a, b)
             return length, b + weight * (T1 - b), a + weight * (T2 - a)
 
         if n == 1:
@@ -493,7 +500,16 @@ class MusclePaths:
     def _sym(self):
         return ca.SX.sym("q", self.n_q)
 
-    def _length_expressions(self, q) -> list:
+    def segments(self, q) -> list[list[dict]]:
+        """The weighted straight or wrapped segments of every muscle's path, in ground (q: SX).
+
+        Per muscle, one dict per pair of path points ``(i, j)`` (0-based) that can be
+        consecutive: ``weight`` (1, or the product of ConditionalPathPoint gates, see the module
+        docstring), ``points`` (their positions, 3-vectors, m), ``bodies`` (their bodies) and
+        ``wraps`` (the ``(PathWrapSpec, WrapSpec, (origin, rotation))`` applied to the segment, in
+        order, with the wrap frame's pose in ground). The length is
+        ``Σ weight × (|p_i p_j| or the wrapped length)``.
+        """
         sk = self.skeleton
         poses: dict[str, tuple] = {GROUND: (ca.DM.zeros(3), ca.DM.eye(3))}
 
@@ -522,9 +538,8 @@ class MusclePaths:
             for a in self.wrap_assignments:
                 if a.muscle == m.name:
                     by_segment.setdefault(a.segment[0], []).append((a.order, wraps_of[a.wrap_object]))
-            total = 0
-            n = len(pts)
-            for i, j in itertools.combinations(range(n), 2):
+            segments = []
+            for i, j in itertools.combinations(range(len(pts)), 2):
                 between = range(i + 1, j)
                 if any(gates[k] is None for k in between):
                     continue  # a non-conditional point lies between: never consecutive
@@ -535,11 +550,25 @@ class MusclePaths:
                 for k in between:
                     weight = weight * (1 - gates[k])
                 wraps = [w for seg in range(i, j) for _, w in sorted(by_segment.get(seg, []), key=lambda x: x[0])]
-                if wraps:
-                    seg_len = self._chain_length(pts[i], pts[j], wraps, [wrap_frame(w.wrap_object) for w in wraps])
+                segments.append({"pair": (i, j), "weight": weight, "points": (pts[i], pts[j]),
+                                 "bodies": (m.path_points[i].body, m.path_points[j].body),
+                                 "wraps": [(w, self.wrap_objects[w.wrap_object], wrap_frame(w.wrap_object))
+                                           for w in wraps]})
+            out.append(segments)
+        return out
+
+    def _length_expressions(self, q) -> list:
+        out = []
+        for segments in self.segments(q):
+            total = 0
+            for seg in segments:
+                P, S = seg["points"]
+                if seg["wraps"]:
+                    seg_len = self._chain_length(P, S, [w for w, _, _ in seg["wraps"]],
+                                                 [frame for _, _, frame in seg["wraps"]])
                 else:
-                    seg_len = ca.norm_2(pts[i] - pts[j])
-                total = total + weight * seg_len
+                    seg_len = ca.norm_2(P - S)
+                total = total + seg["weight"] * seg_len
             out.append(total)
         return out
 

@@ -32,6 +32,10 @@ from ..model.muscles import OUTPUT_NAMES
 from ..problem.spec import ActuatorSpec, DynamicsOptions
 
 INF = np.inf
+#: joint reaction outputs (``joint_reaction/<joint>/<quantity>``) and the smoothing (body weights) of
+#: ``magnitude_bw = sqrt(|F_bw|² + eps²)``
+JOINT_REACTION_OUTPUTS = ("force", "moment", "force_bw", "magnitude_bw")
+JOINT_REACTION_EPS = 1e-3
 #: default bounds of muscle variables: activation and excitation (-), normalized tendon force
 #: (-, OpenSim's [0, 5]), its derivative (1/s, Moco's [-50, 50])
 MUSCLE_BOUNDS = {"activation": (0.01, 1.0), "excitation": (0.01, 1.0), "tendon_force": (0.0, 5.0),
@@ -107,6 +111,7 @@ class MusculoskeletalDynamics:
                 raise InputError(f"{par.where}.target", f"unknown parameter target '{par.target}'" + (
                     f"; did you mean '{near[0]}'?" if near else f"; targets: {', '.join(targets) or 'none'}"))
         self.parameter_names = [f"/parameter/{par.name}" for par in self.parameters]
+        self._joint_reactions: dict[str, tuple] = {}  # joint -> (force, moment) expressions
         self.mass_parameters = [(i, par.target.split("/")[1]) for i, par in enumerate(self.parameters)
                                 if par.target.startswith("body/")]
         if self.mass_parameters and mode != "implicit":
@@ -308,7 +313,10 @@ class MusculoskeletalDynamics:
         ``<frame>/velocity`` (3; frames are bodies, points, contact spheres),
         ``generalized_force`` (n_q, applied actuator and passive forces, N m or N),
         ``acceleration`` (n_q), ``contact/<sphere>/force`` (3, N, on the sphere, ground),
-        ``contact_force`` (3, N, sum over spheres); also any variable name (``/q/hip``).
+        ``contact_force`` (3, N, sum over spheres); ``joint_reaction/<joint>/force`` (3, N, on the
+        child side, ground axes), ``.../moment`` (3, N m, about the joint centre), ``.../force_bw``
+        (3, body weights) and ``.../magnitude_bw`` (smooth norm, body weights; docs/joint_loads.md);
+        also any variable name (``/q/hip``).
         """
         base, index = name, None
         m = re.fullmatch(r"(.+)\[(\d+)\]", name)
@@ -331,7 +339,31 @@ class MusculoskeletalDynamics:
         names += [f"{f}/position" for f in frames] + [f"{f}/velocity" for f in frames]
         if self.has_contact:
             names += ["contact_force"] + [f"contact/{s.name}/force" for s in self.skeleton.spec.contact_spheres]
+        names += [f"joint_reaction/{j.name}/{k}" for j in self.skeleton.spec.joints for k in JOINT_REACTION_OUTPUTS]
         return names + self.state_names + self.control_names + self.algebraic_names + self.parameter_names
+
+    def _joint_reaction(self, joint: str) -> tuple:
+        """(force (3, N), moment about the joint centre (3, N m)) that the parent exerts on the
+        subtree below `joint` at one grid point, ground axes
+        (:func:`ocp.model.joint_loads.joint_reaction_function`: muscles as forces along their
+        exact paths, contact and loop forces as external wrenches; nominal body masses)."""
+        from ..model.joint_loads import joint_reaction_function
+        from ..model.paths import MusclePaths
+
+        if self.mass_parameters:
+            raise KeyError("joint reactions are not available with body mass parameters")
+        cache = self._joint_reactions
+        if joint in cache:
+            return cache[joint]
+        s, sk = self._symbols, self.skeleton
+        paths, tension = None, ca.SX(0, 1)
+        if self.muscles is not None:  # the exact geometry, also when the lengths are polynomial
+            paths = self.paths if isinstance(self.paths, MusclePaths) else MusclePaths(
+                sk, [m for m in sk.spec.muscles if m.name in self.muscles.names])
+            tension = s["muscle"]["tendon_force"]
+        f = joint_reaction_function(sk, paths, [joint], name=f"joint_reaction_{joint}")
+        cache[joint] = tuple(f(s["q"], s["v"], s["a"], tension, s["W"]))
+        return cache[joint]
 
     def _output_expr(self, base: str):
         s, sk = self._symbols, self.skeleton
@@ -374,6 +406,12 @@ class MusculoskeletalDynamics:
                 return mu["values"][m.group(2)][self.muscles.names.index(m.group(1))]
         if base == "acceleration":
             return s["a"]
+        m_jr = re.fullmatch(r"joint_reaction/(.+)/(\w+)", base)
+        if m_jr and m_jr.group(2) in JOINT_REACTION_OUTPUTS and m_jr.group(1) in [j.name for j in sk.spec.joints]:
+            force, moment = self._joint_reaction(m_jr.group(1))
+            force_bw = force / (sk.spec.total_mass * float(np.linalg.norm(sk.spec.gravity)))
+            return {"force": force, "moment": moment, "force_bw": force_bw,
+                    "magnitude_bw": ca.sqrt(ca.sumsqr(force_bw) + JOINT_REACTION_EPS**2)}[m_jr.group(2)]
         if base.endswith("/position") and base[:-9] in sk.frame_names:
             return sk.frame_position(base[:-9])(s["q"])
         if base.endswith("/velocity") and base[:-9] in sk.frame_names:
