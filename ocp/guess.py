@@ -1,6 +1,8 @@
 """Initial guesses on the NLP grid: from bounds, linear between initial and final, or from a trajectory."""
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from .trajectory import Trajectory
@@ -41,8 +43,65 @@ def from_bounds(problem, nlp, linear: bool = False) -> Trajectory:
     X = rows(lay.state_names, lay.n_points, True)
     U = rows(lay.control_names, lay.n_points, False)
     Z = rows(lay.algebraic_names, lay.n_points, False)
+    g = problem.spec.guess
+    tf = g.get("final_time", tf)
     time = problem.spec.initial_time + (tf - problem.spec.initial_time) * s
+    for pattern, value in g.get("final", {}).items():  # guess-only end values (linear from the initial value)
+        for i, n in enumerate(lay.state_names):
+            if re.fullmatch(pattern, n):
+                X[i] = X[i, 0] + (value - X[i, 0]) * s
+    for pattern, value in g.get("values", {}).items():  # constants
+        for names, M in ((lay.state_names, X), (lay.control_names, U), (lay.algebraic_names, Z)):
+            for i, n in enumerate(names):
+                if re.fullmatch(pattern, n):
+                    M[i] = value
+    if "ground_contact" in g:
+        _on_ground(problem.model.skeleton, lay.state_names, X, g["ground_contact"])
+    if g.get("speeds") == "from_coordinates":
+        _speeds_from_coordinates(problem.model.skeleton, time, lay.state_names, X, lay.algebraic_names, Z)
     return Trajectory(time, lay.state_names, X, lay.control_names, U, lay.algebraic_names, Z)
+
+
+def _coordinate_rows(skeleton, names) -> list[int | None]:
+    return [names.index(f"/q/{c}") if f"/q/{c}" in names else None for c in skeleton.coordinate_names]
+
+
+def _on_ground(skeleton, names, X: np.ndarray, options: dict) -> None:
+    """Shift the ``vertical`` coordinate at every grid point so that the lowest contact sphere
+    penetrates the ground plane (through the origin, normal to gravity) by ``penetration`` (m),
+    and, with ``horizontal``/``anchor``, the ``horizontal`` coordinate so that the anchor frame
+    keeps its initial horizontal position (feet that neither float nor slide). In place."""
+    rows = _coordinate_rows(skeleton, names)
+    spheres = skeleton.spec.contact_spheres
+    if not spheres:
+        raise ValueError("guess.ground_contact: the model has no contact spheres")
+    g = np.asarray(skeleton.spec.gravity, float)
+    up = -g / np.linalg.norm(g)
+    iv = names.index(options["vertical"])
+    ih = names.index(options["horizontal"]) if "horizontal" in options else None
+    horizontal = np.array([1.0, 0.0, 0.0]) if abs(up[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    positions = [skeleton.frame_position(sp.name) for sp in spheres]
+    anchor = skeleton.frame_position(options["anchor"]) if "anchor" in options else None
+    x0 = None
+    for k in range(X.shape[1]):
+        q = np.array([X[r, k] if r is not None else 0.0 for r in rows])
+        low = min(float(up @ np.asarray(f(q)).ravel()) - sp.parameters["radius"] for f, sp in zip(positions, spheres))
+        X[iv, k] -= low + options["penetration"]
+        if anchor is not None:
+            q[rows.index(iv)] = X[iv, k]
+            x = float(horizontal @ np.asarray(anchor(q)).ravel())
+            x0 = x if x0 is None else x0
+            X[ih, k] -= x - x0
+
+
+def _speeds_from_coordinates(skeleton, time, state_names, X, algebraic_names, Z) -> None:
+    """/qdot/ rows as the time derivative of the /q/ rows, /qddot/ as that of /qdot/ (in place)."""
+    for c in skeleton.coordinate_names:
+        if f"/q/{c}" in state_names and f"/qdot/{c}" in state_names:
+            v = np.gradient(X[state_names.index(f"/q/{c}")], time)
+            X[state_names.index(f"/qdot/{c}")] = v
+            if f"/qddot/{c}" in algebraic_names:
+                Z[algebraic_names.index(f"/qddot/{c}")] = np.gradient(v, time)
 
 
 def to_w(traj: Trajectory, nlp) -> np.ndarray:

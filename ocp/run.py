@@ -94,14 +94,19 @@ def summary(run: Run, sol: Solution, wall_time_s: float) -> dict:
             "wall_time_s": wall_time_s, "nlp_build_time_s": nlp.build_time_s, "solve_time_s": sol.solve_time_s,
             "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints,
             "n_intervals": nlp.extras["n_intervals"], "scheme": nlp.extras["scheme"],
-            "final_time": float(sol.time[-1]), "metrics": _metrics(run)}
+            "final_time": float(sol.time[-1]), "metrics": _metrics(run, sol)}
 
 
-def _metrics(run: Run) -> dict:
-    """Task-independent figures (SI units; path surrogate errors in mm as their names say)."""
+def _metrics(run: Run, sol: Solution) -> dict:
+    """Path surrogate errors (mm, as their names say) and the problem's task metrics (SI units;
+    ocp/analysis/metrics.py), the latter only for a converged solution."""
+    from .analysis.metrics import task_metrics
+
     model, out = run.problem.model, {}
     paths = getattr(model, "paths", None)
     if paths is not None and hasattr(paths, "rmse_length_mm"):
         out["path_surrogate_max_rmse_length_mm"] = max(paths.rmse_length_mm.values(), default=0.0)
         out["path_surrogate_max_rmse_moment_arm_mm"] = max(paths.rmse_moment_arm_mm.values(), default=0.0)
+    if sol.success:
+        out.update(task_metrics(run, sol))
     return out

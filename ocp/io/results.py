@@ -78,8 +78,10 @@ def write_run(tmp: Path, final: Path, run, sol, summary: dict, figures: bool = T
                 "git_commit": git_commit(Path(spec.file).resolve().parent)}
     (tmp / "run.yaml").write_text(yaml.safe_dump(run_yaml, sort_keys=False))
     if figures:
+        from ..analysis.figures import write_model_figures
         from ..analysis.plots import write_figures
         write_figures(sol_values, tmp / "figures")
+        write_model_figures(run, sol_values, tmp / "figures")
     if final.exists():  # never overwrite an earlier run
         final = final.with_name(final.name + "-" + hashlib.sha1(str(tmp).encode()).hexdigest()[:4])
     os.rename(tmp, final)

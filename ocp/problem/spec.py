@@ -39,7 +39,9 @@ CONSTRAINT_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "equal": (("pairs",), ("pairs",)),
 }
 TOP_KEYS = ("name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
-            "solver", "guess", "parameters")
+            "solver", "guess", "parameters", "metrics")
+#: task metric sets for summary.json (``metrics: [jump]``; ocp/analysis/metrics.py)
+METRIC_SETS = ("jump", "gait", "joint_loads")
 
 
 @dataclass(frozen=True)
@@ -189,6 +191,7 @@ class ProblemSpec:
     parameters: tuple[ParameterSpec, ...] = ()
     muscles: MuscleOptions | None = None
     loops: tuple[LoopSpec, ...] = ()
+    metrics: tuple[str, ...] = ()  # task metric sets (METRIC_SETS)
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
 
     @property
@@ -336,14 +339,38 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
     constraints = tuple(_constraint(r, n, c) for n, c in _named(r, data.get("constraints", {}) or {},
                                                                    "constraints").items())
     solver = _solver(r, data.get("solver", {}) or {})
-    guess = r.mapping(data.get("guess", {}) or {}, "guess", ("type", "from"))
-    if guess.get("type", "linear") not in ("bounds", "linear", "run"):
-        r.fail("guess.type", f"expected bounds, linear or run, got {describe(guess.get('type'))}")
+    guess = _guess(r, data.get("guess", {}) or {})
+    metrics = data.get("metrics", []) or []
+    if not isinstance(metrics, list) or any(m not in METRIC_SETS for m in metrics):
+        r.fail("metrics", f"expected a list of metric sets from {', '.join(METRIC_SETS)}, got {describe(metrics)}")
     return ProblemSpec(name=name, file=file, model=model, mode=mode, actuators=tuple(actuators), initial_time=t0,
                        final_time=tf, mesh=MeshSpec(intervals, scheme, degree), variables=variables, goals=goals,
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
                        resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters),
-                       muscles=muscles, loops=tuple(loops))
+                       muscles=muscles, loops=tuple(loops), metrics=tuple(metrics))
+
+
+def _guess(r: Reader, data: Any) -> dict:
+    """The ``guess:`` mapping, validated (docs/problem_yaml.md, "Guesses")."""
+    g = dict(r.mapping(data, "guess", ("type", "from", "final_time", "final", "values", "speeds", "ground_contact")))
+    if g.get("type", "linear") not in ("bounds", "linear", "run"):
+        r.fail("guess.type", f"expected bounds, linear or run, got {describe(g.get('type'))}")
+    if "final_time" in g:
+        g["final_time"] = r.number(g["final_time"], "guess.final_time", "s", positive=True)
+    for key in ("final", "values"):
+        if key in g:
+            pairs = r.mapping(g[key], f"guess.{key}", tuple(g[key]) if isinstance(g[key], Mapping) else ())
+            g[key] = {str(k): r.number(v, f"guess.{key}.{k}", "SI units") for k, v in pairs.items()}
+    if g.get("speeds", "given") not in ("given", "from_coordinates"):
+        r.fail("guess.speeds", f"expected given or from_coordinates, got {describe(g.get('speeds'))}")
+    if "ground_contact" in g:
+        gc = dict(r.mapping(g["ground_contact"], "guess.ground_contact", ("vertical", "horizontal", "anchor",
+                                                                          "penetration"), required=("vertical",)))
+        gc["penetration"] = r.number(gc.get("penetration", 0.005), "guess.ground_contact.penetration", "m")
+        if ("horizontal" in gc) != ("anchor" in gc):
+            r.fail("guess.ground_contact", "give both horizontal (a coordinate) and anchor (a frame) or neither")
+        g["ground_contact"] = gc
+    return g
 
 
 def _interval(r: Reader, value: Any, key: str, unit: str) -> tuple[float, float]:

@@ -58,6 +58,13 @@ def write(tmp_path, **changes):
      "did you mean 'com_position'"),
     ({"solver": {"tolerence": 1e-3}}, "solver.tolerence", "did you mean 'tolerance'"),
     ({"mesh": {"intervals": 10, "degree": 12}}, "mesh.degree", "1..9"),
+    ({"guess": {"typ": "linear"}}, "guess.typ", "did you mean 'type'"),
+    ({"guess": {"final_time": -1}}, "guess.final_time", "positive number"),
+    ({"guess": {"ground_contact": {"penetration": 0.01}}}, "guess.ground_contact.vertical", "missing required key"),
+    ({"guess": {"ground_contact": {"vertical": "/q/theta", "anchor": "tip"}}}, "guess.ground_contact",
+     "give both horizontal"),
+    ({"guess": {"speeds": "fast"}}, "guess.speeds", "from_coordinates"),
+    ({"metrics": ["jmup"]}, "metrics", "jump, gait, joint_loads"),
 ])
 def test_bad_problem_input(tmp_path, changes, key, message):
     path = write(tmp_path, **changes)

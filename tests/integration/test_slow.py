@@ -36,3 +36,18 @@ def test_arm_reach_with_exact_wrapping_paths():
     spec = load_problem_spec(ROOT / "problems/arm/reach.yaml", {"dynamics.muscles.paths": "exact"})
     sol = Run.build(spec, print_level=0).solve()
     assert sol.success, sol.status
+
+
+@pytest.mark.parametrize("problem", ["squat_jump_2d", "countermovement_jump_2d"])
+def test_full_size_jumps(problem):
+    """The shipped jumps at their shipped mesh (30 intervals) from their automatic guesses.
+    Measured: squat jump 0.18 m (take-off 1.58 m/s), countermovement jump 0.26 m (1.83 m/s)."""
+    from ocp.run import Run, summary
+
+    spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")
+    run = Run.build(spec, print_level=0)
+    sol = run.solve()
+    assert sol.success, sol.status
+    m = summary(run, sol, 0.0)["metrics"]
+    assert m["jump_height_m"] > 0.15
+    assert m["takeoff_vertical_velocity_mps"] > 1.2

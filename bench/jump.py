@@ -1,0 +1,85 @@
+"""Squat and countermovement jumps (problems/jump/*.yaml): wall time, iterations, NLP size and
+jump metrics from the problems' own automatic guesses at the shipped mesh; with --robustness
+also the squat jump from three other guesses and at a finer mesh (issue: heights within 1 cm
+or the local optima reported).
+
+Usage: python bench/jump.py [--out bench/jump.json] [--robustness] [--only squat_jump_2d]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+PROBLEMS = ("squat_jump_2d", "countermovement_jump_2d")
+#: the squat jump from other guesses (--set overrides) and at a finer mesh
+VARIANTS = {
+    "default guess": {},
+    "activations 0.3": {"guess.values": {"/muscle/.*/activation": 0.3, "/control/.*/excitation": 0.3}},
+    "take-off guess 0.3 s": {"guess.final_time": 0.3},
+    "take-off guess 0.6 s, knees to -20 deg": {"guess.final_time": 0.6, "guess.final": {
+        "/q/pelvis_tilt": 0.0, "/q/hip_flexion_.*": 0.0, "/q/knee_angle_.*": -0.35, "/q/ankle_angle_.*": -0.3,
+        "/q/lumbar": 0.0}},
+    "45 mesh intervals": {"mesh.intervals": 45},
+}
+
+
+def solve(problem: str, overrides: dict) -> dict:
+    from ocp.problem.spec import load_problem_spec
+    from ocp.run import Run, summary
+
+    t0 = time.perf_counter()
+    spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml", overrides)
+    run = Run.build(spec, print_level=0)
+    sol = run.solve()
+    info = summary(run, sol, time.perf_counter() - t0)
+    m = info["metrics"]
+    return {"problem": problem, "overrides": overrides, "status": info["status"], "iterations": info["iterations"],
+            "wall_time_s": info["wall_time_s"], "solve_time_s": info["solve_time_s"],
+            "n_variables": info["n_variables"], "n_constraints": info["n_constraints"],
+            "n_intervals": info["n_intervals"], "objective": info["objective"],
+            **{k: m.get(k) for k in ("jump_height_m", "takeoff_time_s", "takeoff_vertical_velocity_mps",
+                                     "peak_vertical_grf_bw", "peak_hip_joint_reaction_bw",
+                                     "peak_knee_joint_reaction_bw")}}
+
+
+def _row(label: str, r: dict) -> str:
+    def f(key, fmt):
+        return format(r[key], fmt) if r.get(key) is not None else "-"
+    return (f"| {label} | {r['status']} | {r['iterations']} | {r['wall_time_s']:.1f} | {r['solve_time_s']:.1f} | "
+            f"{r['n_variables']} | {f('jump_height_m', '.3f')} | {f('takeoff_vertical_velocity_mps', '.2f')} | "
+            f"{f('takeoff_time_s', '.3f')} | {f('peak_vertical_grf_bw', '.2f')} | "
+            f"{f('peak_hip_joint_reaction_bw', '.1f')} | {f('peak_knee_joint_reaction_bw', '.1f')} |")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", default=str(ROOT / "bench/jump.json"))
+    ap.add_argument("--robustness", action="store_true")
+    ap.add_argument("--only", choices=PROBLEMS)
+    args = ap.parse_args()
+    runs = [(p, "default guess", {}) for p in PROBLEMS if args.only in (None, p)]
+    if args.robustness:
+        runs += [("squat_jump_2d", label, o) for label, o in VARIANTS.items() if o]
+    results = []
+    print("| problem / variant | status | iterations | wall (s) | solve (s) | variables | jump height (m) | "
+          "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for problem, label, overrides in runs:
+        r = solve(problem, overrides)
+        r["variant"] = label
+        results.append(r)
+        print(_row(f"{problem}: {label}", r), flush=True)
+    Path(args.out).write_text(json.dumps({"machine": platform.processor() or platform.machine(),
+                                          "python": platform.python_version(), "results": results}, indent=2))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,30 @@
+"""Automatic guesses: feet on the ground (ground_contact) and consistent speeds."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ocp.problem.spec import load_problem_spec
+from ocp.run import Run
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_jump_guess_keeps_the_feet_on_the_ground_and_speeds_consistent():
+    spec = load_problem_spec(ROOT / "problems/jump/squat_jump_2d.yaml", {"mesh.intervals": 6})
+    run = Run.build(spec, print_level=0)
+    g = run.default_guess()
+    sk = run.problem.model.skeleton
+    opts = spec.guess["ground_contact"]
+    assert g.time[-1] == spec.guess["final_time"]
+    q = np.array([g.get(f"/q/{c}") for c in sk.coordinate_names])
+    lows = np.array([[float(sk.frame_position(s.name)(q[:, k])[1]) - s.parameters["radius"]
+                      for s in sk.spec.contact_spheres] for k in range(q.shape[1])])
+    np.testing.assert_allclose(lows.min(axis=1), -opts["penetration"], atol=1e-12)
+    anchor = [float(sk.frame_position(opts["anchor"])(q[:, k])[0]) for k in range(q.shape[1])]
+    np.testing.assert_allclose(anchor, anchor[0], atol=1e-12)
+    np.testing.assert_allclose(g.get("/q/knee_angle_r")[-1], spec.guess["final"]["/q/knee_angle_.*"])
+    np.testing.assert_allclose(g.get("/qdot/knee_angle_r"), np.gradient(g.get("/q/knee_angle_r"), g.time))
+    np.testing.assert_allclose(g.get("/qddot/pelvis_ty"), np.gradient(g.get("/qdot/pelvis_ty"), g.time))
+    assert np.all(g.get("/muscle/vasti_r/activation") == spec.guess["values"]["/muscle/.*/activation"])
