@@ -51,3 +51,6 @@ goals:
       - [/muscle/tib_ant_r/activation, /muscle/tib_ant_l/activation]
 metrics: [gait]
 solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000}
+guess:                  # midpoints of the bounds, with the feet put on the ground (docs/problem_yaml.md)
+  type: bounds
+  ground_contact: {vertical: /q/pelvis_ty, penetration: 0.009}

@@ -5,7 +5,9 @@
 #   gait cycle, t in [0, 0.470089] s, tracking referenceCoordinates.sto (6 Hz low-pass) and
 #   referenceGRF.sto; the cycle is symmetric: the final state is the initial one with right
 #   and left swapped (pelvis_tx excluded), activations swapped, lumbar control periodic.
-#   Hermite–Simpson, 50 mesh intervals, tolerances 1e-4 (issue 6's settings).
+#   Hermite–Simpson, 50 mesh intervals, tolerances 1e-4 (issue 6's settings). Guess: the bounds'
+#   midpoints with the pelvis lowered until the feet carry the body (from feet in the air, the
+#   solver stopped at 61 iterations with "infeasible problem").
 # States: /q/<coordinate> (rad, m), /qdot/<coordinate>, /muscle/<m>/activation (-).
 # Controls: /control/<m>/excitation (-), /control/lumbar (lumbar actuator, optimal force 1 N m).
 # Parameters: none.
@@ -50,4 +52,8 @@ goals:
       - [/muscle/gastroc_r/activation, /muscle/gastroc_l/activation]
       - [/muscle/soleus_r/activation, /muscle/soleus_l/activation]
       - [/muscle/tib_ant_r/activation, /muscle/tib_ant_l/activation]
+metrics: [gait]
 solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000}
+guess:                  # midpoints of the bounds, with the feet put on the ground (docs/problem_yaml.md)
+  type: bounds
+  ground_contact: {vertical: /q/pelvis_ty, penetration: 0.009}

@@ -1,0 +1,59 @@
+"""The 2D gait tracking problem (problems/gait/track_2d.yaml) on a coarse mesh from the
+problem's own guess: it converges, tracks the reference coordinates and ground reactions, and
+the gait metrics are sensible. The full-size problem is a slow test (test_slow.py)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ocp.analysis.metrics import body_weight, output_along
+from ocp.io.sto import read_sto
+from ocp.problem.spec import load_problem_spec
+from ocp.run import Run, summary
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / "models/opensim/data"
+
+
+@pytest.fixture(scope="module")
+def tracking():
+    spec = load_problem_spec(ROOT / "problems/gait/track_2d.yaml", {"mesh.intervals": 10})
+    run = Run.build(spec, print_level=0)
+    sol = run.solve()
+    return run, sol, summary(run, sol, 0.0)
+
+
+def test_coarse_tracking_follows_the_reference(tracking):
+    """RMS against referenceCoordinates.sto: joint angles below 20 deg, pelvis translations below
+    0.1 m. Measured at 10 intervals: joint angles 2.7–14.5 deg (left knee worst), pelvis_tx
+    74 mm, pelvis_ty 27 mm: the ground-reaction term (N², weight 1) dominates the objective
+    (8.4 of 9.9), so the coarse solution tracks the forces closely and the kinematics loosely."""
+    run, sol, _ = tracking
+    assert sol.success, sol.status
+    time, cols, _ = read_sto(DATA / "referenceCoordinates.sto")
+    rms = {}
+    for column, values in cols.items():
+        name = "/q/" + column.split("/")[3]
+        rms[name] = float(np.sqrt(np.mean((sol.get(name) - np.interp(sol.time, time, values)) ** 2)))
+    for name, value in rms.items():
+        limit = 0.1 if name in ("/q/pelvis_tx", "/q/pelvis_ty") else np.radians(20)
+        assert value < limit, (name, value)
+
+
+def test_coarse_tracking_ground_reactions_and_metrics(tracking):
+    """The vertical GRF of the right foot follows referenceGRF.sto (RMS below 0.05 body weights;
+    measured 0.010) and the gait metrics are those of walking (measured: 0.84 m/s, the
+    reference walks at 1.33 m/s; stance 0.55 of the stride; peak vertical GRF 1.75 BW)."""
+    run, sol, info = tracking
+    sk = run.problem.model.skeleton
+    time, cols, _ = read_sto(DATA / "referenceGRF.sto")
+    right = sum(output_along(run, sol, f"contact/{s}/force")[1] for s in ("contactHeel_r", "contactFront_r"))
+    ref = np.interp(sol.time, time, cols["ground_force_r_vy"])
+    rms_bw = float(np.sqrt(np.mean((right - ref) ** 2)) / body_weight(sk))
+    assert rms_bw < 0.05
+    m = info["metrics"]
+    assert 0.6 < m["average_speed_mps"] < 1.6
+    assert 0.5 < m["stance_fraction"] < 0.75
+    assert 0.9 < m["peak_vertical_grf_bw"] < 2.0
