@@ -30,7 +30,7 @@ def test_coarse_tracking_follows_the_reference(tracking):
     0.1 m. Measured at 10 intervals: joint angles 2.7–14.5 deg (left knee worst), pelvis_tx
     74 mm, pelvis_ty 27 mm: the ground-reaction term (N², weight 1) dominates the objective
     (8.4 of 9.9), so the coarse solution tracks the forces closely and the kinematics loosely."""
-    run, sol, _ = tracking
+    _, sol, _ = tracking
     assert sol.success, sol.status
     time, cols, _ = read_sto(DATA / "referenceCoordinates.sto")
     rms = {}
