@@ -51,6 +51,7 @@ goals:
       - [/muscle/tib_ant_r/activation, /muscle/tib_ant_l/activation]
 metrics: [gait]
 solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000}
-guess:                  # midpoints of the bounds, with the feet put on the ground (docs/problem_yaml.md)
-  type: bounds
+guess:                  # midpoints of the bounds, walking forward, with the feet put on the ground
+  type: bounds          # (docs/problem_yaml.md); a guess must move forward: the effort is divided by the displacement
+  final: {/q/pelvis_tx: 0.9}
   ground_contact: {vertical: /q/pelvis_ty, penetration: 0.009}

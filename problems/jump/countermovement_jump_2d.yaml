@@ -7,18 +7,17 @@
 #   weight); the optimiser chooses the countermovement (how deep and how fast to squat) and the
 #   push-off. The phase ends at take-off (free final time), when the vertical ground reaction
 #   has fallen to (almost) zero; the forefoot spheres stay on the ground until then. Left and
-#   right excitations are equal. Same as squat_jump_2d.yaml except the start and the missing
+#   right excitations are equal. Same as squat_jump_2d.yaml except the start, rigid tendons and the missing
 #   no-countermovement constraint. The automatic guess extends linearly from standing to a
 #   plantar-flexed take-off pose with the feet on the ground (see guess:).
 # States: /q/* and /qdot/* of the 10 coordinates (rad, m; rad/s, m/s),
-#   /muscle/<m>/activation (-) and /muscle/<m>/tendon_force (normalized, -) of the 18 muscles.
-# Controls: /control/<m>/excitation (-), /control/<m>/tendon_force_derivative (1/s),
-#   /control/lumbar (lumbar torque / 150 N m).
+#   /muscle/<m>/activation (-) of the 18 muscles (rigid tendons, see dynamics:).
+# Controls: /control/<m>/excitation (-), /control/lumbar (lumbar torque / 150 N m).
 # Parameters: none.
 name: countermovement_jump_2d
 model: ../../models/opensim/2D_gait.osim
 dynamics:
-  muscles: {tendon: implicit}   # elastic tendons: normalized tendon force states, equilibrium as a path constraint
+  muscles: {tendon: rigid}   # rigid: with implicit (elastic) tendons Ipopt stalled from this guess (inf_pr ~4e2 after 350 iterations)
   actuators:
     lumbar: {optimal_force: 150.0, bounds: [-1, 1]}   # N m; replaces the model's lumbarAct (force 1, control +-150)
 time: {final: [0.3, 1.2]}   # s
