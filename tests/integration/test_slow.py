@@ -41,7 +41,8 @@ def test_arm_reach_with_exact_wrapping_paths():
 @pytest.mark.parametrize("problem", ["squat_jump_2d", "countermovement_jump_2d"])
 def test_full_size_jumps(problem):
     """The shipped jumps at their shipped mesh (30 intervals) from their automatic guesses.
-    Measured: squat jump 0.18 m (take-off 1.58 m/s), countermovement jump 0.26 m (1.83 m/s)."""
+    Measured: squat jump (elastic tendons) 0.23 m, take-off 1.93 m/s; countermovement jump
+    (rigid tendons) 0.26 m, 1.83 m/s."""
     from ocp.run import Run, summary
 
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")
