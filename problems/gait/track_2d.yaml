@@ -1,5 +1,6 @@
 # Objective: track the reference half gait cycle (coordinates, weight 1; ground reactions,
-#   weight 1) with minimal muscle effort (weight 10), as OpenSim Moco's example2DWalking.
+#   weight 1 on Moco's scale, i.e. 1/(m g) on sinew's N² integral) with minimal muscle effort
+#   (weight 10), as OpenSim Moco's example2DWalking (bench/gait_vs_moco.py).
 # Introduction: the planar 2D_gait model (10 coordinates, 18 De Groote muscles with rigid
 #   tendons as in the file, lumbar coordinate actuator, 4 smooth contact spheres) walks a half
 #   gait cycle, t in [0, 0.470089] s, tracking referenceCoordinates.sto (6 Hz low-pass) and
@@ -30,7 +31,8 @@ goals:
   track: {type: state_tracking, file: ../../models/opensim/data/referenceCoordinates.sto, lowpass_hz: 6.0,
           weights: {"/q/.*": 1.0}, weight: 1.0}
   effort: {type: effort, weight: 10.0}
-  grf: {type: contact_tracking, file: ../../models/opensim/data/referenceGRF.sto, weight: 1.0,
+  # weight 1 / (m g) = 1 / 608.0 N: Moco's MocoContactTrackingGoal divides its integral by the body weight
+  grf: {type: contact_tracking, file: ../../models/opensim/data/referenceGRF.sto, weight: 1.6447e-3,
         groups: {ground_force_r_v: [contactHeel_r, contactFront_r], ground_force_l_v: [contactHeel_l, contactFront_l]}}
   symmetry:
     type: periodicity

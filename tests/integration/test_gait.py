@@ -26,10 +26,9 @@ def tracking():
 
 
 def test_coarse_tracking_follows_the_reference(tracking):
-    """RMS against referenceCoordinates.sto: joint angles below 20 deg, pelvis translations below
-    0.1 m. Measured at 10 intervals: joint angles 2.7–14.5 deg (left knee worst), pelvis_tx
-    74 mm, pelvis_ty 27 mm: the ground-reaction term (N², weight 1) dominates the objective
-    (8.4 of 9.9), so the coarse solution tracks the forces closely and the kinematics loosely."""
+    """RMS against referenceCoordinates.sto: joint angles below 12 deg, pelvis translations below
+    0.1 m. Measured at 10 intervals (50 iterations, objective 0.826): joint angles 2.4–7.9 deg,
+    pelvis_tx 66 mm, pelvis_ty 14 mm."""
     _, sol, _ = tracking
     assert sol.success, sol.status
     time, cols, _ = read_sto(DATA / "referenceCoordinates.sto")
@@ -38,13 +37,13 @@ def test_coarse_tracking_follows_the_reference(tracking):
         name = "/q/" + column.split("/")[3]
         rms[name] = float(np.sqrt(np.mean((sol.get(name) - np.interp(sol.time, time, values)) ** 2)))
     for name, value in rms.items():
-        limit = 0.1 if name in ("/q/pelvis_tx", "/q/pelvis_ty") else np.radians(20)
+        limit = 0.1 if name in ("/q/pelvis_tx", "/q/pelvis_ty") else np.radians(12)
         assert value < limit, (name, value)
 
 
 def test_coarse_tracking_ground_reactions_and_metrics(tracking):
     """The vertical GRF of the right foot follows referenceGRF.sto (RMS below 0.05 body weights;
-    measured 0.010) and the gait metrics are those of walking (measured: 0.84 m/s, the
+    measured 0.011) and the gait metrics are those of walking (measured: 0.88 m/s, the
     reference walks at 1.33 m/s; stance 0.55 of the stride; peak vertical GRF 1.75 BW)."""
     run, sol, info = tracking
     sk = run.problem.model.skeleton
