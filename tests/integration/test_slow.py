@@ -14,8 +14,11 @@ pytestmark = pytest.mark.slow
 
 
 def test_gait_tracking_coarse_mesh():
-    """problems/gait/track_2d.yaml at 25 intervals from the reference as guess (measured: 671
-    iterations, 142 s; joint-angle RMS 2.9–11.6 deg, pelvis_tx 42 mm)."""
+    """problems/gait/track_2d.yaml at 25 intervals from the reference as guess. With the GRF goal
+    on Moco's scale (weight 1/(m g)) the measured pelvis_tx RMS is 65 mm: the optimum walks
+    slower than the reference, and Moco's optimum of the same problem at 50 intervals is within
+    1.5 mm RMS of sinew's (bench/gait_vs_moco.py), so this is the problem's answer; the bound
+    for translations is 0.08 m (it was 0.06 m with the GRF weight 1, measured 42 mm)."""
     from ocp.cli import _table_guess
     from ocp.io.sto import read_sto
 
@@ -27,7 +30,7 @@ def test_gait_tracking_coarse_mesh():
     for column, values in cols.items():
         name = "/q/" + column.split("/")[3]
         rms = np.sqrt(np.mean((sol.get(name) - np.interp(sol.time, time, values)) ** 2))
-        limit = 0.06 if name in ("/q/pelvis_tx", "/q/pelvis_ty") else np.radians(15)
+        limit = 0.08 if name in ("/q/pelvis_tx", "/q/pelvis_ty") else np.radians(15)
         assert rms < limit, (name, rms)
 
 
