@@ -24,6 +24,7 @@ import casadi as ca
 import numpy as np
 
 from .skeleton import Skeleton, function_name
+from .spec import depth_first_order
 
 __all__ = ["joint_reaction_function", "subtree_bodies"]
 
@@ -35,19 +36,14 @@ def subtree_bodies(spec, joint: str) -> tuple[str, ...]:
         import difflib
         near = difflib.get_close_matches(joint, list(joints), n=1)
         raise KeyError(f"unknown joint '{joint}'" + (f"; did you mean '{near[0]}'?" if near else ""))
-    children: dict[str, list[str]] = {}
-    for j in spec.joints:
-        children.setdefault(j.parent, []).append(j.child)
-    found, stack = set(), [joints[joint].child]
-    while stack:
-        b = stack.pop()
-        found.add(b)
-        stack.extend(children.get(b, []))
+    child = joints[joint].child
+    found = {child, *depth_first_order(spec.joints, root=child)}
     return tuple(b.name for b in spec.bodies if b.name in found)
 
 
-def _muscle_loads(paths, q, tension, inside, centre):
-    """(force, moment about `centre`) of all muscle tensions on the bodies `inside` (ground, N, N m).
+def _muscle_loads(paths, segments, tension, inside, centre):
+    """(force, moment about `centre`) of all muscle tensions on the bodies `inside` (ground, N, N m);
+    `segments` is ``paths.segments(q)``.
 
     Straight segments exactly; a segment over one wrap object as the blend (weight w) of the
     straight path and the wrapped path P → T1 ⌒ T2 → S, whose tangent points pull on the wrap
@@ -62,9 +58,9 @@ def _muscle_loads(paths, q, tension, inside, centre):
             f = scale * d / ca.norm_2(d)
             force, moment = force + f, moment + ca.cross(at - centre, f)
 
-    for k, segments in enumerate(paths.segments(q)):
+    for k, muscle_segments in enumerate(segments):
         name = paths.names[k]
-        for seg in segments:
+        for seg in muscle_segments:
             (P, S), (bp, bs) = seg["points"], seg["bodies"]
             bodies = {bp, bs, *(wrap.body for _, wrap, _ in seg["wraps"])}
             if len({b in inside for b in bodies}) == 1:
@@ -133,6 +129,7 @@ def joint_reaction_function(skeleton: Skeleton, paths=None, joints: Sequence[str
         Iw = ca.mtimes(inertia, w)
         terms[b.name] = (b.mass * (acc - g), x, ca.mtimes(inertia, alpha) + ca.cross(w, Iw))
 
+    segments = paths.segments(q) if paths is not None else None
     forces, moments = [], []
     for jn in joints:
         joint = next(j for j in spec.joints if j.name == jn)
@@ -147,7 +144,7 @@ def joint_reaction_function(skeleton: Skeleton, paths=None, joints: Sequence[str
             F += ma - f_ext
             M += ca.cross(x - c, ma) + dh - m_ext
         if paths is not None:
-            f_mus, m_mus = _muscle_loads(paths, q, tension, inside, c)
+            f_mus, m_mus = _muscle_loads(paths, segments, tension, inside, c)
             F, M = F - f_mus, M - m_mus
         forces.append(F)
         moments.append(M)

@@ -342,28 +342,34 @@ class MusculoskeletalDynamics:
         names += [f"joint_reaction/{j.name}/{k}" for j in self.skeleton.spec.joints for k in JOINT_REACTION_OUTPUTS]
         return names + self.state_names + self.control_names + self.algebraic_names + self.parameter_names
 
+    @functools.cached_property
+    def _reaction_paths(self):
+        """(exact MusclePaths or None, tendon-force symbols) for the joint reactions: the exact
+        geometry also when the lengths are polynomial."""
+        from ..model.paths import MusclePaths
+
+        if self.muscles is None:
+            return None, ca.SX(0, 1)
+        sk = self.skeleton
+        paths = self.paths if isinstance(self.paths, MusclePaths) else MusclePaths(
+            sk, [m for m in sk.spec.muscles if m.name in self.muscles.names])
+        return paths, self._symbols["muscle"]["tendon_force"]
+
     def _joint_reaction(self, joint: str) -> tuple:
         """(force (3, N), moment about the joint centre (3, N m)) that the parent exerts on the
         subtree below `joint` at one grid point, ground axes
         (:func:`ocp.model.joint_loads.joint_reaction_function`: muscles as forces along their
         exact paths, contact and loop forces as external wrenches; nominal body masses)."""
         from ..model.joint_loads import joint_reaction_function
-        from ..model.paths import MusclePaths
 
         if self.mass_parameters:
             raise KeyError("joint reactions are not available with body mass parameters")
-        cache = self._joint_reactions
-        if joint in cache:
-            return cache[joint]
-        s, sk = self._symbols, self.skeleton
-        paths, tension = None, ca.SX(0, 1)
-        if self.muscles is not None:  # the exact geometry, also when the lengths are polynomial
-            paths = self.paths if isinstance(self.paths, MusclePaths) else MusclePaths(
-                sk, [m for m in sk.spec.muscles if m.name in self.muscles.names])
-            tension = s["muscle"]["tendon_force"]
-        f = joint_reaction_function(sk, paths, [joint], name=f"joint_reaction_{joint}")
-        cache[joint] = tuple(f(s["q"], s["v"], s["a"], tension, s["W"]))
-        return cache[joint]
+        if joint not in self._joint_reactions:
+            s = self._symbols
+            paths, tension = self._reaction_paths
+            f = joint_reaction_function(self.skeleton, paths, [joint], name=f"joint_reaction_{joint}")
+            self._joint_reactions[joint] = tuple(f(s["q"], s["v"], s["a"], tension, s["W"]))
+        return self._joint_reactions[joint]
 
     def _output_expr(self, base: str):
         s, sk = self._symbols, self.skeleton

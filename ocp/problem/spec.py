@@ -357,10 +357,12 @@ def _guess(r: Reader, data: Any) -> dict:
         r.fail("guess.type", f"expected bounds, linear or run, got {describe(g.get('type'))}")
     if "final_time" in g:
         g["final_time"] = r.number(g["final_time"], "guess.final_time", "s", positive=True)
-    for key in ("final", "values"):
+    for key in ("final", "values"):  # {variable name or regex: value}
         if key in g:
-            pairs = r.mapping(g[key], f"guess.{key}", tuple(g[key]) if isinstance(g[key], Mapping) else ())
-            g[key] = {str(k): r.number(v, f"guess.{key}.{k}", "SI units") for k, v in pairs.items()}
+            if not isinstance(g[key], Mapping):
+                r.fail(f"guess.{key}", f"expected a mapping of variable names or regexes to values, "
+                                       f"got {describe(g[key])}")
+            g[key] = {str(k): r.number(v, f"guess.{key}.{k}", "SI units") for k, v in g[key].items()}
     if g.get("speeds", "given") not in ("given", "from_coordinates"):
         r.fail("guess.speeds", f"expected given or from_coordinates, got {describe(g.get('speeds'))}")
     if "ground_contact" in g:
