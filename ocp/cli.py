@@ -61,10 +61,17 @@ def _overrides(items: list[str]) -> dict:
 
 
 def _cmd_check(args) -> int:
+    from .problem.phases import PhasedSpec, load_spec
     from .problem.problem import build_problem
-    from .problem.spec import load_problem_spec
 
-    spec = load_problem_spec(args.problem, _overrides(args.set))
+    spec = load_spec(args.problem, _overrides(args.set))
+    if isinstance(spec, PhasedSpec):
+        from .phased import PhasedRun
+
+        prun = PhasedRun.build(spec, print_level=0)
+        print(f"problem {spec.name} ({spec.file}): NLP built in {prun.nlp.build_time_s:.3f} s")
+        print(prun.summary_text())
+        return 0
     nlp = build_problem(spec).transcribe()
     print(f"problem {spec.name} ({spec.file}): {spec.mesh.scheme}, {spec.mesh.intervals} mesh intervals, "
           f"{spec.mode} dynamics; NLP built in {nlp.build_time_s:.3f} s")
@@ -120,15 +127,58 @@ def _table_guess(run, path):
                       lay.algebraic_names, stack(lay.algebraic_names))
 
 
+def _phased_warm(prun, path: str):
+    """The composite solver vectors of an earlier run of the same multi-phase problem."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from .solver import SolverResult
+
+    p = Path(path)
+    npz = p / "solution.npz"
+    if not npz.is_file():
+        raise InputError(f"--guess {path}", "a multi-phase problem takes --guess only from a run directory of the "
+                                            "same problem (no solution.npz here)")
+    with np.load(npz, allow_pickle=False) as d:
+        w, lam_w, lam_g = d["w"], d["lam_w"], d["lam_g"]
+    if w.shape != (prun.nlp.n_variables,) or lam_g.shape != (prun.nlp.n_constraints,):
+        raise InputError(f"--guess {path}", f"that run's NLP ({w.size} variables, {lam_g.size} constraints) is not "
+                                            f"this problem's ({prun.nlp.n_variables}, {prun.nlp.n_constraints})")
+    return SolverResult(w, lam_w, lam_g, 0.0, False, "", 0, 0.0)
+
+
+def _cmd_solve_phased(args, spec, t0) -> int:
+    import time
+
+    from .io.results import discard, new_run_dir, write_phased_run
+    from .phased import PhasedRun, phased_summary
+
+    tmp, final = new_run_dir(args.out, spec.name)
+    try:
+        prun = PhasedRun.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
+        warm = _phased_warm(prun, args.guess) if args.guess else None
+        print(f"solving {spec.name}: {prun.summary_text()}", flush=True)
+        sol = prun.solve(warm=warm)
+        info = phased_summary(prun, sol, time.perf_counter() - t0)
+        out = write_phased_run(tmp, final, prun, sol, info)
+    except BaseException:
+        discard(tmp)
+        raise
+    return _report(sol, info, out, f"phases end at {', '.join(f'{s.time[-1]:.4g}' for s in sol.phases)} s")
+
+
 def _cmd_solve(args) -> int:
     import time
 
     from .io.results import discard, new_run_dir, write_run
-    from .problem.spec import load_problem_spec
+    from .problem.phases import PhasedSpec, load_spec
     from .run import Run, summary
 
     t0 = time.perf_counter()
-    spec = load_problem_spec(args.problem, _overrides(args.set))
+    spec = load_spec(args.problem, _overrides(args.set))
+    if isinstance(spec, PhasedSpec):
+        return _cmd_solve_phased(args, spec, t0)
     tmp, final = new_run_dir(args.out, spec.name)
     try:
         run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
@@ -140,9 +190,14 @@ def _cmd_solve(args) -> int:
     except BaseException:
         discard(tmp)
         raise
+    return _report(sol, info, out, f"final time {sol.time[-1]:.4g} s")
+
+
+def _report(sol, info: dict, out, times: str) -> int:
+    """The closing lines of ``sinew solve``; the exit code (0 solved, 1 solver failure)."""
     word = "solved" if sol.success else "FAILED"
     print(f"{word}: {sol.status} after {sol.iterations} iterations, objective {sol.objective:.6g} "
-          f"({', '.join(f'{k} {v:.4g}' for k, v in sol.objective_terms.items())}); final time {sol.time[-1]:.4g} s; "
+          f"({', '.join(f'{k} {v:.4g}' for k, v in sol.objective_terms.items())}); {times}; "
           f"solve {sol.solve_time_s:.2f} s, total {info['wall_time_s']:.2f} s")
     print(f"results: {out}")
     return 0 if sol.success else 1

@@ -12,6 +12,14 @@ from .solver import IpoptSettings, Solver
 from .trajectory import Solution, Trajectory
 
 
+def ipopt_settings(s, output_file: str | None = None, print_level: int | None = None) -> IpoptSettings:
+    """Solver settings from a problem's ``solver:`` spec (print level overridable)."""
+    return IpoptSettings(tolerance=s.tolerance, constraint_tolerance=s.constraint_tolerance,
+                         max_iterations=s.max_iterations, max_wall_time=s.max_wall_time,
+                         linear_solver=s.linear_solver, hessian=s.hessian, expand=s.expand,
+                         print_level=s.print_level if print_level is None else print_level, output_file=output_file)
+
+
 @dataclass
 class Run:
     """A built problem with its NLP and solver, ready to solve (possibly many times)."""
@@ -25,13 +33,7 @@ class Run:
               progress: bool = False) -> Run:
         problem = build_problem(spec)
         nlp = problem.transcribe()
-        s = spec.solver
-        settings = IpoptSettings(tolerance=s.tolerance, constraint_tolerance=s.constraint_tolerance,
-                                 max_iterations=s.max_iterations, max_wall_time=s.max_wall_time,
-                                 linear_solver=s.linear_solver, hessian=s.hessian, expand=s.expand,
-                                 print_level=s.print_level if print_level is None else print_level,
-                                 output_file=output_file)
-        return cls(problem, nlp, Solver(nlp, settings, progress=progress))
+        return cls(problem, nlp, Solver(nlp, ipopt_settings(spec.solver, output_file, print_level), progress=progress))
 
     def default_guess(self) -> Trajectory:
         kind = self.problem.spec.guess.get("type", "linear")

@@ -65,10 +65,12 @@ def read_yaml(path: str | Path) -> Any:
 class Reader:
     """Typed access to a parsed YAML mapping with key-path error messages."""
 
-    def __init__(self, file: str):
+    def __init__(self, file: str, prefix: str = ""):
         self.file = file
+        self.prefix = prefix  # key path of the mapping being read (e.g. phases.push_off)
 
     def where(self, key: str) -> str:
+        key = join_key(self.prefix, key) if self.prefix and key else (key or self.prefix)
         return f"{self.file}: {key}" if key else self.file
 
     def fail(self, key: str, message: str):

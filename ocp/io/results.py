@@ -62,26 +62,61 @@ def opensim_state_names(model_spec) -> dict[str, str]:
     return out
 
 
-def write_run(tmp: Path, final: Path, run, sol, summary: dict, figures: bool = True) -> Path:
-    """Fill the temporary folder and rename it into place (atomic on one filesystem)."""
-    spec = run.problem.spec
-    sol_values = sol.unseal() if sol.sealed else sol
-    sol_values.to_npz(tmp / "solution.npz", w=sol.w, lam_w=sol.lam_w, lam_g=sol.lam_g,
-                      success=np.array(sol.success))
+def _write_trajectory(folder: Path, run, traj, name: str, **arrays) -> None:
+    """solution.npz (with the solver vectors in ``arrays``) and solution.sto (OpenSim state
+    names for .osim models)."""
+    traj.to_npz(folder / "solution.npz", **arrays)
     model_spec = run.problem.model.skeleton.spec
     osim = model_spec.source.lower().endswith(".osim")
     rename = opensim_state_names(model_spec) if osim else {}
-    cols = {rename.get(n, n): sol_values.get(n) for n in (*sol.state_names, *sol.control_names)}
-    write_sto(tmp / "solution.sto", sol_values.time, cols, name=spec.name)
+    cols = {rename.get(n, n): traj.get(n) for n in (*traj.state_names, *traj.control_names)}
+    write_sto(folder / "solution.sto", traj.time, cols, name=name)
+
+
+def _write_meta(tmp: Path, spec, summary: dict) -> None:
     (tmp / "summary.json").write_text(json.dumps(summary, indent=2))
     run_yaml = {"problem": spec.resolved, "problem_file": spec.file, "versions": package_versions(),
                 "git_commit": git_commit(Path(spec.file).resolve().parent)}
     (tmp / "run.yaml").write_text(yaml.safe_dump(run_yaml, sort_keys=False))
+
+
+def write_run(tmp: Path, final: Path, run, sol, summary: dict, figures: bool = True) -> Path:
+    """Fill the temporary folder and rename it into place (atomic on one filesystem)."""
+    sol_values = sol.unseal() if sol.sealed else sol
+    _write_trajectory(tmp, run, sol_values, run.problem.spec.name, w=sol.w, lam_w=sol.lam_w, lam_g=sol.lam_g,
+                      success=np.array(sol.success))
+    _write_meta(tmp, run.problem.spec, summary)
     if figures:
         from ..analysis.figures import write_model_figures
         from ..analysis.plots import write_figures
         write_figures(sol_values, tmp / "figures")
         write_model_figures(run, sol_values, tmp / "figures")
+    return _move_into_place(tmp, final)
+
+
+def write_phased_run(tmp: Path, final: Path, prun, sol, summary: dict, figures: bool = True) -> Path:
+    """A multi-phase run: the joined trajectory (solution.npz with the composite solver vectors,
+    solution.sto, figures/ of the whole motion drawn with the first phase's model) and one
+    folder per phase, ``phases/<name>/`` (solution.npz, solution.sto)."""
+    joined = sol.joined()
+    first = prun.runs[0]
+    _write_trajectory(tmp, first, joined, prun.spec.name, w=sol.w, lam_w=sol.lam_w, lam_g=sol.lam_g,
+                      success=np.array(sol.success))
+    _write_meta(tmp, prun.spec, summary)
+    for name, run, s in zip(prun.spec.phase_names, prun.runs, sol.phases):
+        folder = tmp / "phases" / name
+        folder.mkdir(parents=True)
+        _write_trajectory(folder, run, s.unseal() if s.sealed else s, f"{prun.spec.name}.{name}")
+    if figures:
+        from ..analysis.figures import write_model_figures
+        from ..analysis.plots import write_figures
+        write_figures(joined, tmp / "figures")
+        if joined.state_names == first.nlp.layout.state_names and joined.control_names == first.nlp.layout.control_names:
+            write_model_figures(first, joined, tmp / "figures", title=prun.spec.name)
+    return _move_into_place(tmp, final)
+
+
+def _move_into_place(tmp: Path, final: Path) -> Path:
     if final.exists():  # never overwrite an earlier run
         final = final.with_name(final.name + "-" + hashlib.sha1(str(tmp).encode()).hexdigest()[:4])
     os.rename(tmp, final)

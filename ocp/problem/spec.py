@@ -39,7 +39,7 @@ CONSTRAINT_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "equal": (("pairs",), ("pairs",)),
 }
 TOP_KEYS = ("name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
-            "solver", "guess", "parameters", "metrics")
+            "solver", "guess", "parameters", "metrics", "references")
 #: task metric sets for summary.json (``metrics: [jump]``; ocp/analysis/metrics.py)
 METRIC_SETS = ("jump", "gait", "joint_loads")
 
@@ -192,6 +192,7 @@ class ProblemSpec:
     muscles: MuscleOptions | None = None
     loops: tuple[LoopSpec, ...] = ()
     metrics: tuple[str, ...] = ()  # task metric sets (METRIC_SETS)
+    references: dict[str, str] = field(default_factory=dict)  # {coordinates|grf: table path} for figures
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
 
     @property
@@ -235,6 +236,9 @@ def load_problem_spec(path: str | Path, overrides: Mapping[str, Any] | None = No
     data = _with_extends(path)
     for key, value in (overrides or {}).items():
         _set_path(data, key, value, str(path))
+    if "phases" in data:
+        raise InputError(f"{path}: phases", "a multi-phase problem: load it with ocp.problem.phases.load_spec "
+                                            "and solve it with ocp.phased.PhasedRun (the CLI does both)")
     return parse_problem(data, str(path))
 
 
@@ -248,8 +252,10 @@ def _set_path(data: dict, key: str, value: Any, file: str) -> None:
     node[parts[-1]] = value
 
 
-def parse_problem(data: Mapping, file: str) -> ProblemSpec:
-    r = Reader(file)
+def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
+    """A validated problem from a parsed mapping; ``prefix`` is its key path in the file (a phase
+    of a multi-phase problem), used in error messages."""
+    r = Reader(file, prefix)
     data = r.mapping(data, "", TOP_KEYS, required=("model", "time"))
     name = r.name(data.get("name", Path(file).stem), "name")
     model = r.name(data["model"], "model")
@@ -343,11 +349,27 @@ def parse_problem(data: Mapping, file: str) -> ProblemSpec:
     metrics = data.get("metrics", []) or []
     if not isinstance(metrics, list) or any(m not in METRIC_SETS for m in metrics):
         r.fail("metrics", f"expected a list of metric sets from {', '.join(METRIC_SETS)}, got {describe(metrics)}")
+    references = _references(r, data.get("references", {}) or {}, file)
     return ProblemSpec(name=name, file=file, model=model, mode=mode, actuators=tuple(actuators), initial_time=t0,
                        final_time=tf, mesh=MeshSpec(intervals, scheme, degree), variables=variables, goals=goals,
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
                        resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters),
-                       muscles=muscles, loops=tuple(loops), metrics=tuple(metrics))
+                       muscles=muscles, loops=tuple(loops), metrics=tuple(metrics),
+                       references=references)
+
+
+def _references(r: Reader, data: Any, file: str) -> dict[str, str]:
+    """``references: {coordinates: table, grf: table}``: reference tables the figures plot against
+    (paths relative to the problem file; checked to exist)."""
+    refs = r.mapping(data, "references", ("coordinates", "grf"))
+    out = {}
+    for key, value in refs.items():
+        value = r.name(value, f"references.{key}")
+        path = Path(value) if Path(value).is_absolute() else Path(file).parent / value
+        if not path.is_file():
+            r.fail(f"references.{key}", f"file not found: {path}")
+        out[key] = value
+    return out
 
 
 def _guess(r: Reader, data: Any) -> dict:

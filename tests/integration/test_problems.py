@@ -11,6 +11,8 @@ import pytest
 import yaml
 
 from ocp.errors import InputError
+from ocp.phased import PhasedRun
+from ocp.problem.phases import PhasedSpec, load_spec
 from ocp.problem.problem import build_problem
 from ocp.problem.spec import load_problem_spec
 
@@ -24,7 +26,11 @@ def test_problem_loads_and_builds(path):
     assert text.startswith("# Objective:"), "problem files start with the header comment"
     for word in ("Introduction:", "States:", "Controls:", "Parameters:"):
         assert f"# {word}" in text
-    nlp = build_problem(load_problem_spec(path)).transcribe()
+    spec = load_spec(path)
+    if isinstance(spec, PhasedSpec):
+        nlp = PhasedRun.build(spec, print_level=0).nlp
+    else:
+        nlp = build_problem(spec).transcribe()
     assert nlp.n_variables > 0 and nlp.n_constraints > 0
 
 
@@ -65,6 +71,8 @@ def write(tmp_path, **changes):
      "give both horizontal"),
     ({"guess": {"speeds": "fast"}}, "guess.speeds", "from_coordinates"),
     ({"metrics": ["jmup"]}, "metrics", "jump, gait, joint_loads"),
+    ({"references": {"grf": "missing.sto"}}, "references.grf", "file not found"),
+    ({"references": {"forces": "x.sto"}}, "references.forces", "valid keys: coordinates, grf"),
 ])
 def test_bad_problem_input(tmp_path, changes, key, message):
     path = write(tmp_path, **changes)
