@@ -61,8 +61,9 @@ def stick_figure_positions(run, sol) -> tuple[np.ndarray, list[tuple[int, int]]]
     return P, pairs
 
 
-def write_animation(run, sol, path: Path, frames: int = 40, fps: int = 20) -> Path:
-    """A GIF of the stick figure (body origins joined parent to child, contact spheres)."""
+def write_animation(run, sol, path: Path, frames: int = 40, fps: int = 20, title: str | None = None) -> Path:
+    """A GIF of the stick figure (body origins joined parent to child, contact spheres); each
+    frame is titled ``title`` (default: the problem name) and the time."""
     plt = pyplot()
     from matplotlib.animation import FuncAnimation, PillowWriter
 
@@ -90,7 +91,7 @@ def write_animation(run, sol, path: Path, frames: int = 40, fps: int = 20) -> Pa
             line.set_data([P[a, 0, i], P[b, 0, i]], [P[a, 1, i], P[b, 1, i]])
         for ball, (pos, _) in zip(balls, spheres):
             ball.center = (pos[0, i], pos[1, i])
-        label.set_text(f"{run.problem.spec.name}  t = {sol.time[i]:.3f} s")
+        label.set_text(f"{title or run.problem.spec.name}  t = {sol.time[i]:.3f} s")
         return [*segs, *balls, label]
 
     anim = FuncAnimation(fig, draw, frames=len(idx), blit=False)
@@ -99,9 +100,10 @@ def write_animation(run, sol, path: Path, frames: int = 40, fps: int = 20) -> Pa
     return path
 
 
-def write_model_figures(run, sol, folder: str | Path, animation: bool = True) -> list[Path]:
+def write_model_figures(run, sol, folder: str | Path, animation: bool = True, title: str | None = None) -> list[Path]:
     """Joint angles, vertical GRF (body weights), activations and forces/F0 (proximal to
-    distal), and the stick-figure animation; returns the paths written."""
+    distal), the full-stride figures of gait problems (``metrics: [gait]``, gait_figures.py) and
+    the stick-figure animation; returns the paths written."""
     plt = pyplot()
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -125,8 +127,12 @@ def write_model_figures(run, sol, folder: str | Path, animation: bool = True) ->
         out.append(_muscle_grid(plt, folder, "muscle_forces", sol.time,
                                 {m: output_along(run, sol, f"muscle/{m}/norm_tendon_force")[0] for m in order},
                                 "force / F0 (-)"))
+    if "gait" in run.problem.spec.metrics:
+        from .gait_figures import write_stride_figures
+
+        out += write_stride_figures(run, sol, folder)
     if animation:
-        out.append(write_animation(run, sol, folder / "animation.gif"))
+        out.append(write_animation(run, sol, folder / "animation.gif", title=title))
     return out
 
 

@@ -50,6 +50,9 @@ goals:
       - [/muscle/soleus_r/activation, /muscle/soleus_l/activation]
       - [/muscle/tib_ant_r/activation, /muscle/tib_ant_l/activation]
 metrics: [gait]
+references:             # plotted against in the stride figures (not tracked)
+  coordinates: ../../models/opensim/data/referenceCoordinates.sto
+  grf: ../../models/opensim/data/referenceGRF.sto
 solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000}
 guess:                  # midpoints of the bounds, walking forward, with the feet put on the ground
   type: bounds          # (docs/problem_yaml.md); a guess must move forward: the effort is divided by the displacement

@@ -56,3 +56,23 @@ def test_coarse_tracking_ground_reactions_and_metrics(tracking):
     assert 0.6 < m["average_speed_mps"] < 1.6
     assert 0.5 < m["stance_fraction"] < 0.75
     assert 0.9 < m["peak_vertical_grf_bw"] < 2.0
+
+
+def test_stride_figures_mirror_the_half_cycle(tracking, tmp_path):
+    """The stride figures are written for the tracked gait, and the mirrored stride is the half
+    cycle followed by the other leg's half cycle: at 50 % of the stride the right foot carries
+    what the left carried at 0 % (the periodicity constraint makes them meet)."""
+    from ocp.analysis.gait_figures import _foot_grf, mirror, write_stride_figures
+
+    run, sol, _ = tracking
+    paths = write_stride_figures(run, sol, tmp_path)
+    assert sorted(p.name for p in paths) == ["stride_grf.png", "stride_joint_angles.png", "stride_joint_reactions.png"]
+    assert all(p.stat().st_size > 10_000 for p in paths)
+    fr, fl = _foot_grf(run, sol, "r")[1], _foot_grf(run, sol, "l")[1]
+    pct, y = mirror(sol.time, fr, fl)
+    n = len(sol.time)
+    assert pct[0] == 0.0 and pct[-1] == pytest.approx(100.0) and pct[n - 1] == pytest.approx(50.0)
+    assert len(y) == 2 * n - 1 and y[n] == fl[1]
+    # periodicity: the right hip at the end of the half cycle is the left hip at its start
+    _, hip = mirror(sol.time, sol.get("/q/hip_flexion_r"), sol.get("/q/hip_flexion_l"))
+    assert hip[n - 1] == pytest.approx(sol.get("/q/hip_flexion_l")[0], abs=1e-3)
