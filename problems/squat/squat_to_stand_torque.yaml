@@ -26,4 +26,6 @@ variables:
   "/qdot/.*": {bounds: [-50.0, 50.0], initial: 0.0, final: 0.0}
 goals:
   effort: {type: effort, weight: 1.0}
-solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000}
+# expand: false: building the MX NLP takes 0.1 s, expanding it to SX 1.1 s; 19 iterations at
+# 9.5 ms (MX) instead of 4.9 ms (SX) do not make that back (docs/performance.md)
+solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000, expand: false}
