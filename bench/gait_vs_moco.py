@@ -50,7 +50,15 @@ max_wall_time, and the subprocess is killed 10 min after that.
 
 Usage: python bench/gait_vs_moco.py [--out bench/gait_vs_moco.json] [--skip-moco] [--no-matched]
            [--intervals 50] [--sinew-guess reference|default] [--moco-max-wall-time 1800]
-           [--moco-interpolate-control-midpoints]
+           [--moco-interpolate-control-midpoints] [--predictive] [--moco-predict-max-wall-time 1800]
+
+With --predictive, also the predictive problem (predict_2d.yaml; Moco: example2DWalking's
+gaitPrediction with the bounds above, MocoAverageSpeedGoal 1.2 m/s, MocoControlGoal exponent 3
+divided by displacement, weight 10, t_f in [0.4, 0.6] s): sinew from its own tracking solution
+and from its default guess, Moco from its tracking solution (its example's guess), capped at
+--moco-predict-max-wall-time. One difference: Moco's speed goal is on the centre of mass, sinew's
+file constrains the pelvis (their averages over a symmetric half cycle differ by the CoM's
+motion relative to the pelvis). Coordinates are compared on normalised time.
 """
 from __future__ import annotations
 
@@ -75,15 +83,78 @@ COORDINATES = DATA / "referenceCoordinates.sto"
 GRF_XML = DATA / "referenceGRF.xml"
 GRF_STO = DATA / "referenceGRF.sto"
 PROBLEM = ROOT / "problems/gait/track_2d.yaml"
+PREDICT = ROOT / "problems/gait/predict_2d.yaml"
 FINAL_TIME = 0.47008941
 FEET = {"r": ("contactHeel_r", "contactFront_r"), "l": ("contactHeel_l", "contactFront_l")}
 #: ground reaction components compared: name -> (foot, axis index in ground: 0 = x fore-aft, 1 = y up)
 GRF_COMPONENTS = {"r_horizontal": ("r", 0), "r_vertical": ("r", 1), "l_horizontal": ("l", 0), "l_vertical": ("l", 1)}
 
-MOCO_SCRIPT = r"""
+MOCO_COMMON = r"""
 import json, math, re, sys, time
 import opensim as osim
 
+
+def add_symmetry(problem, processor):
+    # example2DWalking's symmetry: coordinates (not pelvis_tx's value) and speeds, then
+    # activations, right <-> left; the lumbar control periodic. Returns the processed model.
+    symmetry = osim.MocoPeriodicityGoal("symmetryGoal")
+    problem.addGoal(symmetry)
+    model = processor.process()
+    model.initSystem()
+    names = [model.getStateVariableNames().getitem(i) for i in range(model.getNumStateVariables())]
+    for name in names:
+        if name.startswith("/jointset"):
+            if "_r" in name:
+                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_r", "_l", name)))
+            if "_l" in name:
+                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_l", "_r", name)))
+            if not ("_r" in name or "_l" in name or "pelvis_tx/value" in name or "/activation" in name):
+                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name))
+    for name in names:
+        if name.endswith("/activation"):
+            if "_r" in name:
+                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_r", "_l", name)))
+            if "_l" in name:
+                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_l", "_r", name)))
+    symmetry.addControlPair(osim.MocoPeriodicityGoalPair("/lumbarAct"))
+    return model
+
+
+def set_bounds(problem):
+    deg = math.pi / 180
+    for path, lo, hi in (("groundPelvis/pelvis_tilt", -20 * deg, -10 * deg), ("groundPelvis/pelvis_tx", 0, 1),
+                         ("groundPelvis/pelvis_ty", 0.75, 1.25), ("hip_l/hip_flexion_l", -10 * deg, 60 * deg),
+                         ("hip_r/hip_flexion_r", -10 * deg, 60 * deg), ("knee_l/knee_angle_l", -50 * deg, 0),
+                         ("knee_r/knee_angle_r", -50 * deg, 0), ("ankle_l/ankle_angle_l", -15 * deg, 25 * deg),
+                         ("ankle_r/ankle_angle_r", -15 * deg, 25 * deg), ("lumbar/lumbar", 0, 20 * deg)):
+        problem.setStateInfo("/jointset/%s/value" % path, [lo, hi])
+
+
+def configure(solver, a):
+    solver.set_num_mesh_intervals(a["intervals"])
+    solver.set_transcription_scheme("hermite-simpson")
+    solver.set_optim_solver("ipopt")
+    solver.set_optim_convergence_tolerance(1e-4)
+    solver.set_optim_constraint_tolerance(1e-4)
+    solver.set_optim_max_iterations(1000)
+    solver.set_verbosity(2)
+    # sinew's separated Hermite-Simpson has free midpoint controls; Moco 4.6 by default ties them to
+    # the mean of the interval's end controls
+    solver.set_interpolate_control_mesh_interior_points(a["interpolate_control_midpoints"])
+    return solver
+
+
+def coordinates_of(model, sol, out):
+    out["coordinates"], out["translational"] = {}, []
+    for i in range(model.getCoordinateSet().getSize()):
+        c = model.getCoordinateSet().get(i)
+        out["coordinates"][c.getName()] = list(sol.getStateMat(c.getAbsolutePathString() + "/value"))
+        if c.getMotionType() == 2:
+            out["translational"].append(c.getName())
+    return out
+"""
+
+MOCO_SCRIPT = MOCO_COMMON + r"""
 a = json.loads(sys.argv[1])
 osim.Logger.setLevelString("error")
 t_start = time.perf_counter()
@@ -106,26 +177,7 @@ track.set_final_time(final_time)
 study = track.initialize()
 problem = study.updProblem()
 
-symmetry = osim.MocoPeriodicityGoal("symmetryGoal")
-problem.addGoal(symmetry)
-model = processor.process()
-model.initSystem()
-names = [model.getStateVariableNames().getitem(i) for i in range(model.getNumStateVariables())]
-for name in names:  # coordinates (not pelvis_tx's value) and speeds; right <-> left
-    if name.startswith("/jointset"):
-        if "_r" in name:
-            symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_r", "_l", name)))
-        if "_l" in name:
-            symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_l", "_r", name)))
-        if not ("_r" in name or "_l" in name or "pelvis_tx/value" in name or "/activation" in name):
-            symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name))
-for name in names:  # activations, right <-> left
-    if name.endswith("/activation"):
-        if "_r" in name:
-            symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_r", "_l", name)))
-        if "_l" in name:
-            symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_l", "_r", name)))
-symmetry.addControlPair(osim.MocoPeriodicityGoalPair("/lumbarAct"))
+model = add_symmetry(problem, processor)
 
 effort = osim.MocoControlGoal.safeDownCast(problem.updGoal("control_effort"))
 effort.setWeight(10.0)
@@ -141,25 +193,9 @@ contact.setProjection("plane")
 contact.setProjectionVector(osim.Vec3(0, 0, 1))
 problem.addGoal(contact)
 
-deg = math.pi / 180
-for path, lo, hi in (("groundPelvis/pelvis_tilt", -20 * deg, -10 * deg), ("groundPelvis/pelvis_tx", 0, 1),
-                     ("groundPelvis/pelvis_ty", 0.75, 1.25), ("hip_l/hip_flexion_l", -10 * deg, 60 * deg),
-                     ("hip_r/hip_flexion_r", -10 * deg, 60 * deg), ("knee_l/knee_angle_l", -50 * deg, 0),
-                     ("knee_r/knee_angle_r", -50 * deg, 0), ("ankle_l/ankle_angle_l", -15 * deg, 25 * deg),
-                     ("ankle_r/ankle_angle_r", -15 * deg, 25 * deg), ("lumbar/lumbar", 0, 20 * deg)):
-    problem.setStateInfo("/jointset/%s/value" % path, [lo, hi])
+set_bounds(problem)
 
-solver = osim.MocoCasADiSolver.safeDownCast(study.updSolver())
-solver.set_num_mesh_intervals(a["intervals"])
-solver.set_transcription_scheme("hermite-simpson")
-solver.set_optim_solver("ipopt")
-solver.set_optim_convergence_tolerance(1e-4)
-solver.set_optim_constraint_tolerance(1e-4)
-solver.set_optim_max_iterations(1000)
-solver.set_verbosity(2)
-# sinew's separated Hermite-Simpson has free midpoint controls; Moco 4.6 by default ties them to the
-# mean of the interval's end controls
-solver.set_interpolate_control_mesh_interior_points(a["interpolate_control_midpoints"])
+solver = configure(osim.MocoCasADiSolver.safeDownCast(study.updSolver()), a)
 setup = time.perf_counter() - t_start
 
 t = time.perf_counter()
@@ -182,17 +218,48 @@ out = {"final_time": final_time, "setup_s": setup, "wall_s": wall, "solver_durat
        "objective_terms": {n: sol.getObjectiveTerm(n) for n in sol.getObjectiveTermNames()},
        "total_mass_kg": model.getTotalMass(state), "gravity": math.sqrt(sum(model.get_gravity()[i] ** 2 for i in range(3))),
        "time": list(sol.getTimeMat()), "grf_time": list(grf.getIndependentColumn()),
-       "grf": {l: list(grf.getDependentColumn(l).to_numpy()) for l in labels if "_force_" in l and l[-2] == "v"},
-       "coordinates": {}, "translational": []}
-for i in range(model.getCoordinateSet().getSize()):
-    c = model.getCoordinateSet().get(i)
-    out["coordinates"][c.getName()] = list(sol.getStateMat(c.getAbsolutePathString() + "/value"))
-    if c.getMotionType() == 2:
-        out["translational"].append(c.getName())
+       "grf": {l: list(grf.getDependentColumn(l).to_numpy()) for l in labels if "_force_" in l and l[-2] == "v"}}
+coordinates_of(model, sol, out)
 try:
     out["parallel"] = solver.get_parallel()
 except RuntimeError:  # unset optional property: Moco's default, all cores
     out["parallel"] = "default (all cores)"
+print("JSON" + json.dumps(out))
+"""
+
+
+MOCO_PREDICT_SCRIPT = MOCO_COMMON + r"""
+a = json.loads(sys.argv[1])
+osim.Logger.setLevelString("error")
+study = osim.MocoStudy()
+study.setName("gaitPrediction")
+problem = study.updProblem()
+processor = osim.ModelProcessor(a["model"])
+problem.setModelProcessor(processor)
+model = add_symmetry(problem, processor)
+speed = osim.MocoAverageSpeedGoal("speed")
+speed.set_desired_average_speed(1.2)
+problem.addGoal(speed)
+effort = osim.MocoControlGoal("effort", 10)
+effort.setExponent(3)
+effort.setDivideByDisplacement(True)
+problem.addGoal(effort)
+problem.setTimeBounds(0, [0.4, 0.6])
+set_bounds(problem)
+solver = configure(study.initCasADiSolver(), a)
+if a.get("guess"):
+    solver.setGuessFile(a["guess"])
+t = time.perf_counter()
+sol = study.solve()
+wall = time.perf_counter() - t
+success, status = bool(sol.success()), sol.getStatus()
+sol.unseal()
+sol.write(a["workdir"] + "/moco_prediction.sto")
+state = model.initSystem()
+out = {"wall_s": wall, "iterations": sol.getNumIterations(), "objective": sol.getObjective(), "success": success,
+       "status": status, "objective_terms": {n: sol.getObjectiveTerm(n) for n in sol.getObjectiveTermNames()},
+       "time": list(sol.getTimeMat())}
+coordinates_of(model, sol, out)
 print("JSON" + json.dumps(out))
 """
 
@@ -202,16 +269,20 @@ def _ipopt_count(log: str, what: str) -> int | None:
     return int(m[-1]) if m else None
 
 
-def run_moco(intervals: int, max_wall_time: float, interpolate_control_midpoints: bool = False) -> dict:
+def run_moco(intervals: int, max_wall_time: float, interpolate_control_midpoints: bool = False,
+             predict_from: str | None = None) -> dict:
+    """Moco's tracking problem, or with `predict_from` (a guess .sto, or "" for Moco's default
+    guess) the predictive one."""
     workdir = tempfile.mkdtemp(prefix="gait_vs_moco_")
     # Moco has no wall-time option; its Ipopt reads ipopt.opt from the working directory
     Path(workdir, "ipopt.opt").write_text(f"max_wall_time {float(max_wall_time)}\n")
     args = {"model": str(MODEL), "coordinates": str(COORDINATES), "grf_xml": str(GRF_XML), "intervals": intervals,
             "final_time": FINAL_TIME, "feet": {k: list(v) for k, v in FEET.items()}, "workdir": workdir,
-            "interpolate_control_midpoints": interpolate_control_midpoints}
+            "interpolate_control_midpoints": interpolate_control_midpoints, "guess": predict_from}
+    script = MOCO_SCRIPT if predict_from is None else MOCO_PREDICT_SCRIPT
     t = time.perf_counter()
     try:
-        r = subprocess.run([sys.executable, "-c", MOCO_SCRIPT, json.dumps(args)], check=False, capture_output=True,
+        r = subprocess.run([sys.executable, "-c", script, json.dumps(args)], check=False, capture_output=True,
                            text=True, cwd=workdir, timeout=max_wall_time + 600)
     except subprocess.TimeoutExpired as exc:
         return {"success": False, "status": f"killed after {time.perf_counter() - t:.0f} s", "workdir": workdir,
@@ -225,7 +296,7 @@ def run_moco(intervals: int, max_wall_time: float, interpolate_control_midpoints
     out = json.loads(line[4:])
     n_eq, n_ineq = _ipopt_count(r.stdout, "equality constraints"), _ipopt_count(r.stdout, "inequality constraints")
     out.update({"process_wall_s": time.perf_counter() - t, "workdir": workdir,
-                "solution_file": str(Path(workdir, "moco_solution.sto")),
+                "solution_file": str(Path(workdir, "moco_solution.sto" if predict_from is None else "moco_prediction.sto")),
                 "interpolate_control_midpoints": interpolate_control_midpoints,
                 "n_variables": _ipopt_count(r.stdout, "variables"),
                 "n_constraints": None if n_eq is None else n_eq + (n_ineq or 0),
@@ -279,6 +350,33 @@ def moco_guess(run, path: str):
     return Trajectory(t, lay.state_names, rows[0], lay.control_names, rows[1], lay.algebraic_names, rows[2])
 
 
+#: sinew solutions of this process by (problem file, guess, overrides), for guesses of later solves
+SOLUTIONS: dict = {}
+
+
+def run_sinew_predict(intervals: int, guess=None) -> dict:
+    """Solve predict_2d.yaml from `guess` (a Trajectory, e.g. the tracking solution) or its default."""
+    from ocp.analysis.metrics import task_metrics
+    from ocp.problem.spec import load_problem_spec
+    from ocp.run import Run
+
+    load = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    run = Run.build(load_problem_spec(PREDICT, {"mesh.intervals": intervals}), print_level=0)
+    t1 = time.perf_counter()
+    sol = run.solve(guess=guess)
+    wall = time.perf_counter() - t0
+    metrics = task_metrics(run, sol) if sol.success else {}
+    sol = sol if sol.success else sol.unseal()
+    return {"guess": "tracking solution" if guess is not None else "default", "wall_s": wall, "build_s": t1 - t0,
+            "solve_s": wall - (t1 - t0), "iterations": sol.iterations, "objective": sol.objective,
+            "objective_terms": sol.objective_terms, "success": bool(sol.success), "status": sol.status,
+            "n_variables": run.nlp.n_variables, "n_constraints": run.nlp.n_constraints, "metrics": metrics,
+            "load_average_1min_at_start": load, "time": np.asarray(sol.time).tolist(),
+            "coordinates": {c: np.asarray(sol.get(f"/q/{c}")).ravel().tolist()
+                            for c in run.problem.model.skeleton.coordinate_names}}
+
+
 def run_sinew(intervals: int, overrides: dict | None = None, guess: str = "reference") -> dict:
     """Solve track_2d.yaml; `guess`: "reference", "default" or the path of a Moco solution."""
     from ocp.analysis.metrics import body_weight, output_along
@@ -302,6 +400,7 @@ def run_sinew(intervals: int, overrides: dict | None = None, guess: str = "refer
         total = sum(output_along(run, sol, f"contact/{s}/force") for s in spheres)
         grf[f"ground_force_{side}_vx"], grf[f"ground_force_{side}_vy"] = total[0].tolist(), total[1].tolist()
     names = model.skeleton.coordinate_names
+    SOLUTIONS[(PROBLEM.name, guess if isinstance(guess, str) else "trajectory", tuple(sorted((overrides or {}).items())))] = sol
     return {"overrides": overrides or {}, "guess": guess, "wall_s": wall, "build_s": t1 - t0, "solve_s": wall - (t1 - t0),
             "ipopt_solve_time_s": info["solve_time_s"], "iterations": info["iterations"], "objective": info["objective"],
             "objective_terms": info["objective_terms"], "success": bool(sol.success), "status": info["ipopt_status"],
@@ -381,6 +480,10 @@ def main() -> None:
     ap.add_argument("--moco-interpolate-control-midpoints", action="store_true",
                     help="Moco 4.6's default transcription (midpoint controls = mean of the interval's end "
                          "controls) instead of free midpoint controls as sinew's")
+    ap.add_argument("--predictive", action="store_true",
+                    help="also solve predict_2d.yaml: sinew from its tracking solution and from its default guess, "
+                         "Moco from its tracking solution (as example2DWalking)")
+    ap.add_argument("--moco-predict-max-wall-time", type=float, default=1800.0, help="s, Moco's predictive cap")
     args = ap.parse_args()
 
     runs = {"sinew": run_sinew(args.intervals, guess=args.sinew_guess)}
@@ -473,8 +576,60 @@ def main() -> None:
                   f"in Moco's normalisation {100 * rel['moco_normalisation']:+.2f}%, "
                   f"in sinew's {100 * rel['sinew_normalisation']:+.2f}%")
         out["summary"] = summary
+    if args.predictive:
+        out["predictive"] = predictive(args, moco if have_moco else None, translational)
     Path(args.out).write_text(json.dumps(out, indent=1))
     print(f"wrote {args.out}")
+
+
+def _normalized(r: dict) -> dict:
+    t = np.asarray(r["time"])
+    return {**r, "time": (t - t[0]) / (t[-1] - t[0]), "grf_time": [0.0, 1.0],
+            "grf": {f"ground_force_{s}_v{a}": [0.0, 0.0] for s in FEET for a in "xy"}}
+
+
+def predictive(args, moco: dict | None, translational: list[str]) -> dict:
+    """predict_2d.yaml: sinew from its tracking solution and from its default guess; Moco (capped)
+    from its tracking solution. Coordinates compared on normalised time (the durations differ)."""
+    tracked = next((v for k, v in SOLUTIONS.items() if k[0] == PROBLEM.name and not k[2]), None)
+    res = {"sinew_from_tracking": run_sinew_predict(args.intervals, tracked),
+           "sinew_from_default": run_sinew_predict(args.intervals)}
+    for k in ("sinew_from_tracking", "sinew_from_default"):
+        print(f"sinew predictive ({k}): {res[k]['status']}, {res[k]['wall_s']:.1f} s", flush=True)
+    if moco is not None:
+        res["moco_from_tracking"] = run_moco(args.intervals, args.moco_predict_max_wall_time,
+                                             args.moco_interpolate_control_midpoints, moco["solution_file"])
+        print(f"Moco predictive: {res['moco_from_tracking']['status']}", flush=True)
+    print()
+    print("| predictive | guess | status | wall s | iterations | objective | half-cycle duration s | metrics |")
+    print("|---|---|---|---|---|---|---|---|")
+    for k, r in res.items():
+        if "objective" not in r:
+            print(f"| {k} | tracking solution | {r['status']} | - | - | - | - | - |")
+            continue
+        wall = f"{r['wall_s']:.1f}" + (f" (build {r['build_s']:.1f}, solve {r['solve_s']:.1f})" if "build_s" in r else "")
+        m = r.get("metrics", {})
+        metrics = ", ".join(f"{n} {m[n]:.3g}" for n in ("average_speed_mps", "stride_length_m", "stance_fraction",
+                                                         "peak_vertical_grf_bw", "peak_hip_joint_reaction_bw",
+                                                         "peak_knee_joint_reaction_bw") if n in m)
+        status = "converged" if r["success"] else f"not converged ({r['status']})"
+        print(f"| {k} | {'default' if k.endswith('default') else 'tracking solution'} | {status} | {wall} | "
+              f"{r['iterations']} | {r['objective']:.6g} | {r['time'][-1] - r['time'][0]:.4f} | {metrics} |")
+    if "moco_from_tracking" in res and "time" in res["moco_from_tracking"]:
+        grid = np.linspace(0.0, 1.0, 2 * args.intervals + 1)
+        for k in ("sinew_from_tracking", "sinew_from_default"):
+            c = compare(_normalized(res[k]), _normalized(res["moco_from_tracking"]), grid, translational)
+            res[f"{k}_vs_moco"] = {key: c[key] for key in ("coordinates", "rotations_overall_deg",
+                                                           "translations_overall_mm")}
+            m = res["moco_from_tracking"]
+            res[f"{k}_vs_moco"].update({"speed_ratio_moco_over_sinew": m["wall_s"] / res[k]["wall_s"],
+                                        "objective_relative_difference": (res[k]["objective"] - m["objective"])
+                                        / m["objective"]})
+            print(f"{k} vs Moco: rotations RMS {c['rotations_overall_deg']:.2f} deg, translations "
+                  f"{c['translations_overall_mm']:.1f} mm (normalised time); Moco/sinew wall time "
+                  f"{res[f'{k}_vs_moco']['speed_ratio_moco_over_sinew']:.1f}x; objective difference "
+                  f"{100 * res[f'{k}_vs_moco']['objective_relative_difference']:+.2f}%")
+    return res
 
 
 if __name__ == "__main__":
