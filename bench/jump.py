@@ -3,7 +3,10 @@ jump metrics from the problems' own automatic guesses at the shipped mesh; with 
 also the squat jump from three other guesses and at a finer mesh (issue: heights within 1 cm
 or the local optima reported).
 
-Usage: python bench/jump.py [--out bench/jump.json] [--robustness] [--only squat_jump_2d]
+With --refine: only the squat jump by mesh continuation (15, 30, 45 intervals, each solved from
+the previous mesh's solution).
+
+Usage: python bench/jump.py [--out bench/jump.json] [--robustness] [--only squat_jump_2d] [--refine]
 """
 from __future__ import annotations
 
@@ -18,6 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 PROBLEMS = ("squat_jump_2d", "countermovement_jump_2d")
+SOLUTIONS: dict = {}  # (problem, overrides) -> Solution of this process
 #: the squat jump from other guesses (--set overrides) and at a finer mesh
 VARIANTS = {
     "default guess": {},
@@ -30,15 +34,21 @@ VARIANTS = {
 }
 
 
-def solve(problem: str, overrides: dict) -> dict:
+#: mesh continuation (--refine): intervals, each solved from the previous mesh's solution
+REFINE = (15, 30, 45)
+
+
+def solve(problem: str, overrides: dict, guess=None) -> dict:
+    """Solve from the problem's guess (or `guess`, a trajectory resampled onto the mesh)."""
     from ocp.problem.spec import load_problem_spec
     from ocp.run import Run, summary
 
     t0 = time.perf_counter()
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml", overrides)
     run = Run.build(spec, print_level=0)
-    sol = run.solve()
+    sol = run.solve(guess=guess)
     info = summary(run, sol, time.perf_counter() - t0)
+    SOLUTIONS[(problem, json.dumps(overrides, sort_keys=True))] = sol
     m = info["metrics"]
     return {"problem": problem, "overrides": overrides, "status": info["status"], "iterations": info["iterations"],
             "wall_time_s": info["wall_time_s"], "solve_time_s": info["solve_time_s"],
@@ -63,7 +73,12 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "bench/jump.json"))
     ap.add_argument("--robustness", action="store_true")
     ap.add_argument("--only", choices=PROBLEMS)
+    ap.add_argument("--refine", action="store_true",
+                    help=f"only the squat jump by mesh continuation: {' -> '.join(map(str, REFINE))} intervals, "
+                         "each from the previous solution")
     args = ap.parse_args()
+    if args.refine:
+        return refine(args)
     runs = [(p, "default guess", {}) for p in PROBLEMS if args.only in (None, p)]
     if args.robustness:
         runs += [("squat_jump_2d", label, o) for label, o in VARIANTS.items() if o]
@@ -78,6 +93,27 @@ def main() -> None:
         print(_row(f"{problem}: {label}", r), flush=True)
     Path(args.out).write_text(json.dumps({"machine": platform.processor() or platform.machine(),
                                           "python": platform.python_version(), "results": results}, indent=2))
+    print(f"wrote {args.out}")
+
+
+def refine(args) -> None:
+    """Mesh continuation of the squat jump: does the height converge when each finer mesh starts
+    from the coarser mesh's optimum (the same local optimum, refined)?"""
+    results, guess = [], None
+    print("| intervals | guess | status | iterations | wall (s) | solve (s) | variables | jump height (m) | "
+          "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for n in REFINE:
+        r = solve("squat_jump_2d", {"mesh.intervals": n}, guess)
+        r["variant"] = "default guess" if guess is None else f"{results[-1]['n_intervals']}-interval solution"
+        results.append(r)
+        print(_row(f"{n} | {r['variant']}", r), flush=True)
+        sol = SOLUTIONS[("squat_jump_2d", json.dumps({"mesh.intervals": n}))]
+        if not sol.success:
+            break
+        guess = sol
+    Path(args.out).write_text(json.dumps({"machine": platform.processor() or platform.machine(),
+                                          "python": platform.python_version(), "refine": results}, indent=2))
     print(f"wrote {args.out}")
 
 

@@ -55,3 +55,53 @@ def test_full_size_jumps(problem):
     m = summary(run, sol, 0.0)["metrics"]
     assert m["jump_height_m"] > 0.15
     assert m["takeoff_vertical_velocity_mps"] > 1.2
+
+
+def test_two_phase_squat_jump_reaches_the_ballistic_apex():
+    """problems/jump/squat_jump_flight_2d.yaml, push-off 15 and flight 5 intervals: the flight
+    phase (no contact model) ends at the apex, and the CoM height there equals the ballistic apex
+    predicted at take-off by the push-off phase (Hermite–Simpson integrates the ballistic CoM
+    exactly; 1 mm allows for the solver tolerance). Measured: 271 iterations, 65 s; apex 1.156 m
+    both ways; jump height 0.203 m; take-off at 0.517 s."""
+    from ocp.analysis.metrics import output_along
+    from ocp.phased import PhasedRun
+    from ocp.problem.phases import load_spec
+
+    spec = load_spec(ROOT / "problems/jump/squat_jump_flight_2d.yaml",
+                     {"phases.push_off.mesh.intervals": 15, "phases.flight.mesh.intervals": 5})
+    prun = PhasedRun.build(spec, print_level=0)
+    sol = prun.solve()
+    assert sol.success, sol.status
+    push, flight = sol.phases
+    (run_push, run_flight) = prun.runs
+    predicted = output_along(run_push, push, "com_apex_height")[0, -1]
+    reached = output_along(run_flight, flight, "com_position")[1, -1]
+    assert reached == pytest.approx(predicted, abs=1e-3)
+    assert predicted - 0.953 > 0.15  # m above standing (docs/jump.md)
+    assert abs(output_along(run_flight, flight, "com_velocity")[1, -1]) <= 0.01 + 1e-6
+    for n in push.state_names:  # continuity at take-off
+        assert flight.get(n)[0] == pytest.approx(push.get(n)[-1], abs=1e-6), n
+    assert flight.time[0] == pytest.approx(push.time[-1])
+
+
+def test_predictive_gait_from_a_tracking_solution():
+    """problems/gait/predict_2d.yaml at 25 intervals, from the 25-interval tracking solution of
+    track_2d.yaml (its own guess): converges, walks at the prescribed 1.2 m/s (pelvis), with a
+    walking stride and loading: stance 50–70 % of the stride, one foot's vertical GRF peak
+    1–3 BW, hip and knee joint reaction peaks 1.5–5 BW (docs/gait.md)."""
+    from ocp.run import summary
+
+    track = Run.build(load_problem_spec(ROOT / "problems/gait/track_2d.yaml", {"mesh.intervals": 25}), print_level=0)
+    tracked = track.solve()
+    assert tracked.success, tracked.status
+    run = Run.build(load_problem_spec(ROOT / "problems/gait/predict_2d.yaml", {"mesh.intervals": 25}), print_level=0)
+    sol = run.solve(guess=tracked)
+    assert sol.success, sol.status
+    m = summary(run, sol, 0.0)["metrics"]
+    x = sol.get("/q/pelvis_tx")
+    assert (x[-1] - x[0]) / (sol.time[-1] - sol.time[0]) == pytest.approx(1.2, abs=1e-3)
+    assert 0.4 - 1e-6 <= sol.time[-1] <= 0.6 + 1e-6
+    assert 0.9 < m["stride_length_m"] < 1.5
+    assert 0.5 < m["stance_fraction"] < 0.7
+    assert 1.0 < m["peak_vertical_grf_bw"] < 3.0
+    assert 1.5 < m["peak_hip_joint_reaction_bw"] < 5.0 and 1.5 < m["peak_knee_joint_reaction_bw"] < 5.0
