@@ -127,6 +127,15 @@ def test_bad_phased_input(tmp_path, changes, key, message):
     assert str(path) in str(info.value) and key in str(info.value)
 
 
+def test_cli_check_lists_the_phases(tmp_path):
+    path = write(tmp_path, effort_problem(True))
+    r = subprocess.run([sys.executable, "-m", "ocp", "check", str(path), "--set", "phases.second.mesh.intervals=4"],
+                       check=False, capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert "2 phases" in r.stdout and "(2 links)" in r.stdout
+    assert "first: NLP:" in r.stdout and "× 21 points" in r.stdout and "× 9 points" in r.stdout
+
+
 def test_cli_solves_a_phased_problem_and_warm_starts_from_it(tmp_path):
     """`sinew solve` writes the joined solution, one folder per phase and the phase summaries;
     `--guess RUN_DIR` warm-starts (primal and dual) and converges in a few iterations."""
