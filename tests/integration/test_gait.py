@@ -76,3 +76,15 @@ def test_stride_figures_mirror_the_half_cycle(tracking, tmp_path):
     # periodicity: the right hip at the end of the half cycle is the left hip at its start
     _, hip = mirror(sol.time, sol.get("/q/hip_flexion_r"), sol.get("/q/hip_flexion_l"))
     assert hip[n - 1] == pytest.approx(sol.get("/q/hip_flexion_l")[0], abs=1e-3)
+
+
+def test_predictive_problem_names_its_references():
+    """predict_2d.yaml tracks nothing but names the tables its stride figures plot against;
+    track_2d.yaml's come from its tracking goals."""
+    from ocp.analysis.gait_figures import references
+
+    pred = references(load_problem_spec(ROOT / "problems/gait/predict_2d.yaml"))
+    track = references(load_problem_spec(ROOT / "problems/gait/track_2d.yaml"))
+    for refs in (pred, track):
+        assert refs["coordinates"].resolve() == (DATA / "referenceCoordinates.sto").resolve()
+        assert refs["grf"].resolve() == (DATA / "referenceGRF.sto").resolve()
