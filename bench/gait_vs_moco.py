@@ -56,9 +56,11 @@ With --predictive, also the predictive problem (predict_2d.yaml; Moco: example2D
 gaitPrediction with the bounds above, MocoAverageSpeedGoal 1.2 m/s, MocoControlGoal exponent 3
 divided by displacement, weight 10, t_f in [0.4, 0.6] s): sinew from its own tracking solution
 and from its default guess, Moco from its tracking solution (its example's guess), capped at
---moco-predict-max-wall-time. One difference: Moco's speed goal is on the centre of mass, sinew's
-file constrains the pelvis (their averages over a symmetric half cycle differ by the CoM's
-motion relative to the pelvis). Coordinates are compared on normalised time.
+--moco-predict-max-wall-time. Moco's speed goal is on the centre of mass, sinew's file constrains
+the pelvis: the same constraint here, because the symmetry makes the final pose the initial one
+with the (coplanar) legs swapped, so the CoM's offset from the pelvis is the same at both ends
+(sinew's CoM-based average_speed_mps metric is 1.2000). Coordinates are compared on normalised
+time.
 """
 from __future__ import annotations
 
