@@ -84,17 +84,18 @@ def test_two_phase_squat_jump_reaches_the_ballistic_apex():
     assert flight.time[0] == pytest.approx(push.time[-1])
 
 
-def test_predictive_gait_from_a_tracking_solution():
-    """problems/gait/predict_2d.yaml at 25 intervals, from the 25-interval tracking solution of
-    track_2d.yaml (its own guess): converges, walks at the prescribed 1.2 m/s (pelvis), with a
-    walking stride and loading: stance 50–70 % of the stride, one foot's vertical GRF peak
-    1–3 BW, hip and knee joint reaction peaks 1.5–5 BW (docs/gait.md)."""
+def test_full_size_gait_tracking_then_prediction():
+    """The full-size problems as shipped (50 intervals): track_2d.yaml from its own guess, then
+    predict_2d.yaml from that tracking solution. Both converge; the prediction walks at the
+    prescribed 1.2 m/s (pelvis), with a walking stride and loading: stance 50–70 % of the
+    stride, one foot's vertical GRF peak 1–3 BW, hip and knee joint reaction peaks 1.5–5 BW
+    (docs/gait.md)."""
     from ocp.run import summary
 
-    track = Run.build(load_problem_spec(ROOT / "problems/gait/track_2d.yaml", {"mesh.intervals": 25}), print_level=0)
+    track = Run.build(load_problem_spec(ROOT / "problems/gait/track_2d.yaml"), print_level=0)
     tracked = track.solve()
     assert tracked.success, tracked.status
-    run = Run.build(load_problem_spec(ROOT / "problems/gait/predict_2d.yaml", {"mesh.intervals": 25}), print_level=0)
+    run = Run.build(load_problem_spec(ROOT / "problems/gait/predict_2d.yaml"), print_level=0)
     sol = run.solve(guess=tracked)
     assert sol.success, sol.status
     m = summary(run, sol, 0.0)["metrics"]
