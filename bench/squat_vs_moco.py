@@ -73,7 +73,7 @@ print("JSON" + json.dumps(out))
 
 
 def run_moco() -> dict:
-    r = subprocess.run([sys.executable, "-c", MOCO_SCRIPT, str(MODEL)], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-c", MOCO_SCRIPT, str(MODEL)], check=False, capture_output=True, text=True)
     line = next((x for x in r.stdout.splitlines() if x.startswith("JSON")), None)
     if line is None:
         raise RuntimeError(f"Moco failed:\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
