@@ -62,6 +62,12 @@ def read_yaml(path: str | Path) -> Any:
         raise InputError(str(path), f"YAML error: {exc}") from None
 
 
+def beside(file: str | Path, value: str | Path) -> Path:
+    """``value`` as a path: absolute as given, relative to the folder of the YAML ``file``."""
+    value = Path(value)
+    return value if value.is_absolute() else Path(file).parent / value
+
+
 class Reader:
     """Typed access to a parsed YAML mapping with key-path error messages."""
 

@@ -36,13 +36,13 @@ def mirror(time: np.ndarray, right: np.ndarray, left: np.ndarray) -> tuple[np.nd
 
 def references(spec) -> dict[str, Path]:
     """{'coordinates': path, 'grf': path} of the reference tables for this problem (those found)."""
-    base = Path(spec.file).parent
-    out = {k: Path(v) if Path(v).is_absolute() else base / v for k, v in spec.references.items()}
+    from ..yamlio import beside
+
+    out = {k: Path(v) for k, v in spec.references.items()}
     for goal, key in (("state_tracking", "coordinates"), ("contact_tracking", "grf")):
         for g in spec.goals:
             if g.type == goal and key not in out:
-                f = Path(g.params["file"])
-                out[key] = f if f.is_absolute() else base / f
+                out[key] = beside(spec.file, g.params["file"])
     return out
 
 

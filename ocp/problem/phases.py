@@ -37,10 +37,9 @@ from .spec import (
     ProblemSpec,
     SolverSpec,
     _interval,
-    _set_path,
-    _with_extends,
     deep_merge,
     parse_problem,
+    read_problem_data,
 )
 
 #: keys a phase may set (besides its duration); the others are shared by all phases
@@ -68,10 +67,7 @@ class PhasedSpec:
 
 def load_spec(path: str | Path, overrides: Mapping[str, Any] | None = None) -> ProblemSpec | PhasedSpec:
     """A single-phase :class:`ProblemSpec` or, for a file with ``phases:``, a :class:`PhasedSpec`."""
-    path = Path(path)
-    data = _with_extends(path)
-    for key, value in (overrides or {}).items():
-        _set_path(data, key, value, str(path))
+    data = read_problem_data(path, overrides)
     if "phases" not in data:
         return parse_problem(data, str(path))
     return parse_phased(data, str(path))

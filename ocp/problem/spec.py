@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from ..yamlio import Reader, describe, read_yaml
+from ..yamlio import Reader, beside, describe, read_yaml
 
 SCHEMES = ("trapezoidal", "hermite_simpson", "radau")
 MODES = ("implicit", "explicit")
@@ -192,7 +192,7 @@ class ProblemSpec:
     muscles: MuscleOptions | None = None
     loops: tuple[LoopSpec, ...] = ()
     metrics: tuple[str, ...] = ()  # task metric sets (METRIC_SETS)
-    references: dict[str, str] = field(default_factory=dict)  # {coordinates|grf: table path} for figures
+    references: dict[str, str] = field(default_factory=dict)  # {coordinates|grf: table path} for figures, resolved
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
 
     @property
@@ -230,12 +230,17 @@ def _with_extends(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     return merged
 
 
-def load_problem_spec(path: str | Path, overrides: Mapping[str, Any] | None = None) -> ProblemSpec:
-    """Read a problem YAML file (with ``extends:``) and optional ``key.path`` overrides."""
-    path = Path(path)
-    data = _with_extends(path)
+def read_problem_data(path: str | Path, overrides: Mapping[str, Any] | None = None) -> dict:
+    """A problem YAML file as a mapping, ``extends:`` merged and ``key.path`` overrides set."""
+    data = _with_extends(Path(path))
     for key, value in (overrides or {}).items():
         _set_path(data, key, value, str(path))
+    return data
+
+
+def load_problem_spec(path: str | Path, overrides: Mapping[str, Any] | None = None) -> ProblemSpec:
+    """Read a single-phase problem YAML file (with ``extends:``) and optional ``key.path`` overrides."""
+    data = read_problem_data(path, overrides)
     if "phases" in data:
         raise InputError(f"{path}: phases", "a multi-phase problem: load it with ocp.problem.phases.load_spec "
                                             "and solve it with ocp.phased.PhasedRun (the CLI does both)")
@@ -360,15 +365,14 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
 
 def _references(r: Reader, data: Any, file: str) -> dict[str, str]:
     """``references: {coordinates: table, grf: table}``: reference tables the figures plot against
-    (paths relative to the problem file; checked to exist)."""
+    (given relative to the problem file; checked to exist; stored resolved)."""
     refs = r.mapping(data, "references", ("coordinates", "grf"))
     out = {}
     for key, value in refs.items():
-        value = r.name(value, f"references.{key}")
-        path = Path(value) if Path(value).is_absolute() else Path(file).parent / value
+        path = beside(file, r.name(value, f"references.{key}"))
         if not path.is_file():
             r.fail(f"references.{key}", f"file not found: {path}")
-        out[key] = value
+        out[key] = str(path)
     return out
 
 
