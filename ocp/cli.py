@@ -84,8 +84,6 @@ def _guess(run, path: str):
     """(guess trajectory, warm-start solution or None) from a run directory or a table."""
     from pathlib import Path
 
-    import numpy as np
-
     from .trajectory import Solution, Trajectory
 
     p = Path(path)
@@ -94,10 +92,8 @@ def _guess(run, path: str):
         if not npz.is_file():
             raise InputError(str(p), "not a run directory: no solution.npz")
         traj = Trajectory.from_npz(npz)
-        with np.load(npz, allow_pickle=False) as d:
-            w, lam_w, lam_g = d["w"], d["lam_w"], d["lam_g"]
-        nlp = run.nlp
-        if w.shape == (nlp.n_variables,) and lam_g.shape == (nlp.n_constraints,):
+        w, lam_w, lam_g = _solver_vectors(npz)
+        if _fits(run.nlp, w, lam_g):
             warm = Solution(traj.time, traj.state_names, traj.states, traj.control_names, traj.controls,
                             traj.algebraic_names, traj.algebraics, w=w, lam_w=lam_w, lam_g=lam_g)
             return traj, warm
@@ -131,21 +127,30 @@ def _phased_warm(prun, path: str):
     """The composite solver vectors of an earlier run of the same multi-phase problem."""
     from pathlib import Path
 
-    import numpy as np
-
     from .solver import SolverResult
 
-    p = Path(path)
-    npz = p / "solution.npz"
+    npz = Path(path) / "solution.npz"
     if not npz.is_file():
         raise InputError(f"--guess {path}", "a multi-phase problem takes --guess only from a run directory of the "
                                             "same problem (no solution.npz here)")
-    with np.load(npz, allow_pickle=False) as d:
-        w, lam_w, lam_g = d["w"], d["lam_w"], d["lam_g"]
-    if w.shape != (prun.nlp.n_variables,) or lam_g.shape != (prun.nlp.n_constraints,):
+    w, lam_w, lam_g = _solver_vectors(npz)
+    if not _fits(prun.nlp, w, lam_g):
         raise InputError(f"--guess {path}", f"that run's NLP ({w.size} variables, {lam_g.size} constraints) is not "
                                             f"this problem's ({prun.nlp.n_variables}, {prun.nlp.n_constraints})")
     return SolverResult(w, lam_w, lam_g, 0.0, False, "", 0, 0.0)
+
+
+def _solver_vectors(npz):
+    """(w, lam_w, lam_g) stored in a run's solution.npz (scaled primal, multipliers)."""
+    import numpy as np
+
+    with np.load(npz, allow_pickle=False) as d:
+        return d["w"], d["lam_w"], d["lam_g"]
+
+
+def _fits(nlp, w, lam_g) -> bool:
+    """Whether stored solver vectors belong to an NLP of `nlp`'s size (a warm start is possible)."""
+    return w.shape == (nlp.n_variables,) and lam_g.shape == (nlp.n_constraints,)
 
 
 def _cmd_solve_phased(args, spec, t0) -> int:
