@@ -16,7 +16,6 @@ from itertools import pairwise
 import casadi as ca
 import numpy as np
 
-from . import guess as guesses
 from .errors import InputError
 from .nlp import NLP
 from .problem.phases import PhasedSpec
@@ -100,8 +99,7 @@ class PhasedRun:
             result = self.solver.solve(warm.w, warm.lam_w, warm.lam_g, p=p)
         else:
             guess = guess or self.default_guess()
-            w0 = np.concatenate([r._with_design_guess(guesses.to_w(g, r.nlp)) if r.nlp.layout.design_names
-                                 else guesses.to_w(g, r.nlp) for r, g in zip(self.runs, guess)])
+            w0 = np.concatenate([r.initial_w(g) for r, g in zip(self.runs, guess)])
             result = self.solver.solve(w0, p=p)
         return self.solution(result)
 

@@ -56,13 +56,13 @@ class Run:
         if warm is not None and warm.w is not None:
             result = self.solver.solve(warm.w, warm.lam_w, warm.lam_g, p=p)
         else:
-            w0 = guesses.to_w(guess if guess is not None else self.default_guess(), self.nlp)
-            if self.nlp.layout.design_names:
-                w0 = self._with_design_guess(w0)
-            result = self.solver.solve(w0, p=p)
+            result = self.solver.solve(self.initial_w(guess if guess is not None else self.default_guess()), p=p)
         return self.solution(result)
 
-    def _with_design_guess(self, w0: np.ndarray) -> np.ndarray:
+    def initial_w(self, guess: Trajectory) -> np.ndarray:
+        """The scaled start vector: the guess trajectory on this NLP's grid, design parameters at
+        their guesses (or bound midpoints)."""
+        w0 = guesses.to_w(guess, self.nlp)
         lay = self.nlp.layout
         for k, name in enumerate(lay.design_names):
             par = next(p for p in self.problem.model.parameters if p.name == name)
