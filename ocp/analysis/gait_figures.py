@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .metrics import _up, body_weight, output_along
+from .metrics import _up, body_contact_forces, body_weight, output_along
 from .plots import pyplot
 
 
@@ -46,11 +46,10 @@ def references(spec) -> dict[str, Path]:
     return out
 
 
-def _foot_grf(run, sol, side: str) -> np.ndarray:
-    """Ground reaction on the spheres of the bodies ending in ``_<side>`` (3, n_points), N."""
-    sk = run.problem.model.skeleton
-    return sum((output_along(run, sol, f"contact/{s.name}/force") for s in sk.spec.contact_spheres
-                if s.body.endswith(f"_{side}")), np.zeros((3, len(sol.time))))
+def _foot_grf(feet: dict[str, np.ndarray], side: str) -> np.ndarray:
+    """Ground reaction (3, n_points; N) on the bodies ending in ``_<side>``, from
+    :func:`body_contact_forces`."""
+    return sum(f for body, f in feet.items() if body.endswith(f"_{side}"))
 
 
 def _sides(template: str, columns) -> tuple[np.ndarray, np.ndarray] | None:
@@ -88,7 +87,8 @@ def write_stride_figures(run, sol, folder: str | Path) -> list[Path]:
     bw, up = body_weight(sk), _up(sk)
     out = []
     if sk.spec.contact_spheres:
-        fr, fl = _foot_grf(run, sol, "r"), _foot_grf(run, sol, "l")
+        feet = body_contact_forces(run, sol)
+        fr, fl = _foot_grf(feet, "r"), _foot_grf(feet, "l")
         fig, axes = _stride_axes(plt, 2, "right-foot ground reaction over the stride (mirrored half cycle)")
         ref = None
         if "grf" in refs:

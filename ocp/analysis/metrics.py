@@ -94,14 +94,19 @@ def _peak_reaction(run, sol, pattern: str) -> float | None:
                for j in joints)
 
 
+def body_contact_forces(run, sol) -> dict[str, np.ndarray]:
+    """Contact force (3, n_points; ground axes, N) per body carrying contact spheres, summed over
+    its spheres."""
+    out = {}
+    for s in run.problem.model.skeleton.spec.contact_spheres:
+        out[s.body] = out.get(s.body, 0.0) + output_along(run, sol, f"contact/{s.name}/force")
+    return out
+
+
 def _foot_forces(run, sol) -> dict[str, np.ndarray]:
     """Vertical contact force (N) per body carrying contact spheres, over the grid."""
-    sk = run.problem.model.skeleton
-    up, out = _up(sk), {}
-    for s in sk.spec.contact_spheres:
-        f = up @ output_along(run, sol, f"contact/{s.name}/force")
-        out[s.body] = out.get(s.body, 0.0) + f
-    return out
+    up = _up(run.problem.model.skeleton)
+    return {body: up @ f for body, f in body_contact_forces(run, sol).items()}
 
 
 def _joint_load_peaks(run, sol) -> dict:

@@ -63,12 +63,14 @@ def test_stride_figures_mirror_the_half_cycle(tracking, tmp_path):
     cycle followed by the other leg's half cycle: at 50 % of the stride the right foot carries
     what the left carried at 0 % (the periodicity constraint makes them meet)."""
     from ocp.analysis.gait_figures import _foot_grf, mirror, write_stride_figures
+    from ocp.analysis.metrics import body_contact_forces
 
     run, sol, _ = tracking
     paths = write_stride_figures(run, sol, tmp_path)
     assert sorted(p.name for p in paths) == ["stride_grf.png", "stride_joint_angles.png", "stride_joint_reactions.png"]
     assert all(p.stat().st_size > 10_000 for p in paths)
-    fr, fl = _foot_grf(run, sol, "r")[1], _foot_grf(run, sol, "l")[1]
+    feet = body_contact_forces(run, sol)
+    fr, fl = _foot_grf(feet, "r")[1], _foot_grf(feet, "l")[1]
     pct, y = mirror(sol.time, fr, fl)
     n = len(sol.time)
     assert pct[0] == 0.0 and pct[-1] == pytest.approx(100.0) and pct[n - 1] == pytest.approx(50.0)
