@@ -104,20 +104,20 @@ def add_symmetry(problem, processor):
     model = processor.process()
     model.initSystem()
     names = [model.getStateVariableNames().getitem(i) for i in range(model.getNumStateVariables())]
+
+    def swap(name):
+        for a, b in (("_r", "_l"), ("_l", "_r")):
+            if a in name:
+                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(a, b, name)))
+
     for name in names:
         if name.startswith("/jointset"):
-            if "_r" in name:
-                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_r", "_l", name)))
-            if "_l" in name:
-                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_l", "_r", name)))
+            swap(name)
             if not ("_r" in name or "_l" in name or "pelvis_tx/value" in name or "/activation" in name):
                 symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name))
     for name in names:
         if name.endswith("/activation"):
-            if "_r" in name:
-                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_r", "_l", name)))
-            if "_l" in name:
-                symmetry.addStatePair(osim.MocoPeriodicityGoalPair(name, re.sub(r"_l", "_r", name)))
+            swap(name)
     symmetry.addControlPair(osim.MocoPeriodicityGoalPair("/lumbarAct"))
     return model
 
