@@ -114,8 +114,9 @@ class PhasedRun:
                 sol = dataclasses.replace(sol, time=sol.time - sol.time[0] + t_end)
             t_end = float(sol.time[-1])
             out.append(dataclasses.replace(sol, objective=float(sum(sol.objective_terms.values()))))
-        terms = np.array(self.nlp.objective_terms(result.w, result.p)).ravel()
-        return PhasedSolution(tuple(out), result, dict(zip(self.nlp.goal_names, terms.tolist())))
+        terms = {f"{phase}/{goal}": v for phase, sol in zip(self.spec.phase_names, out)
+                 for goal, v in sol.objective_terms.items()}  # = nlp.goal_names, already evaluated per phase
+        return PhasedSolution(tuple(out), result, terms)
 
 
 def _links(spec: PhasedSpec, nlps, w, w_slices) -> tuple[list, list[str]]:
