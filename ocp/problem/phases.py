@@ -90,6 +90,7 @@ def parse_phased(data: Mapping, file: str) -> PhasedSpec:
             re.compile(x)
         except re.error as exc:
             r.fail("continuity.exclude", f"invalid regex {x!r}: {exc}")
+    problem = r.name(data.get("name", Path(file).stem), "name")
     names, specs = [], []
     for name, phase in phases.items():
         key = f"phases.{name}"
@@ -101,7 +102,7 @@ def parse_phased(data: Mapping, file: str) -> PhasedSpec:
         if lo <= 0:
             r.fail(f"{key}.duration", f"expected a positive duration in s, got {phase['duration']}")
         merged = deep_merge(top, {k: v for k, v in phase.items() if k != "duration"})
-        merged["name"] = f"{data.get('name', Path(file).stem)}.{name}"
+        merged["name"] = f"{problem}.{name}"
         relative = t_start is None
         t0 = 0.0 if relative else t_start
         merged["time"] = {"initial": t0, "final": t0 + lo if lo == hi else [t0 + lo, t0 + hi]}
@@ -114,9 +115,8 @@ def parse_phased(data: Mapping, file: str) -> PhasedSpec:
         names.append(str(name))
         specs.append(spec)
         t_start = None if relative or lo != hi else t0 + lo
-    solver = specs[0].solver
-    return PhasedSpec(name=specs[0].name.rsplit(".", 1)[0], file=file, phase_names=tuple(names),
-                      phases=tuple(specs), solver=solver, continuity_exclude=tuple(exclude),
+    return PhasedSpec(name=problem, file=file, phase_names=tuple(names),
+                      phases=tuple(specs), solver=specs[0].solver, continuity_exclude=tuple(exclude),
                       resolved=copy.deepcopy(dict(data)))
 
 
