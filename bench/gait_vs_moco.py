@@ -352,10 +352,6 @@ def moco_guess(run, path: str):
     return Trajectory(t, lay.state_names, rows[0], lay.control_names, rows[1], lay.algebraic_names, rows[2])
 
 
-#: sinew solutions of this process by (problem file, guess, overrides), for guesses of later solves
-SOLUTIONS: dict = {}
-
-
 def run_sinew_predict(intervals: int, guess=None) -> dict:
     """Solve predict_2d.yaml from `guess` (a Trajectory, e.g. the tracking solution) or its default."""
     from ocp.analysis.metrics import task_metrics
@@ -379,8 +375,9 @@ def run_sinew_predict(intervals: int, guess=None) -> dict:
                             for c in run.problem.model.skeleton.coordinate_names}}
 
 
-def run_sinew(intervals: int, overrides: dict | None = None, guess: str = "reference") -> dict:
-    """Solve track_2d.yaml; `guess`: "reference", "default" or the path of a Moco solution."""
+def run_sinew(intervals: int, overrides: dict | None = None, guess: str = "reference"):
+    """Solve track_2d.yaml; `guess`: "reference", "default" or the path of a Moco solution.
+    Returns (the row for the report and JSON, the Solution)."""
     from ocp.analysis.metrics import body_weight, output_along
     from ocp.problem.spec import load_problem_spec
     from ocp.run import Run, summary
@@ -402,14 +399,13 @@ def run_sinew(intervals: int, overrides: dict | None = None, guess: str = "refer
         total = sum(output_along(run, sol, f"contact/{s}/force") for s in spheres)
         grf[f"ground_force_{side}_vx"], grf[f"ground_force_{side}_vy"] = total[0].tolist(), total[1].tolist()
     names = model.skeleton.coordinate_names
-    SOLUTIONS[(PROBLEM.name, guess if isinstance(guess, str) else "trajectory", tuple(sorted((overrides or {}).items())))] = sol
     return {"overrides": overrides or {}, "guess": guess, "wall_s": wall, "build_s": t1 - t0, "solve_s": wall - (t1 - t0),
             "ipopt_solve_time_s": info["solve_time_s"], "iterations": info["iterations"], "objective": info["objective"],
             "objective_terms": info["objective_terms"], "success": bool(sol.success), "status": info["ipopt_status"],
             "n_variables": info["n_variables"], "n_constraints": info["n_constraints"],
             "body_weight_n": body_weight(model.skeleton), "load_average_1min_at_start": load,
             "time": np.asarray(sol.time).tolist(), "grf_time": np.asarray(sol.time).tolist(), "grf": grf,
-            "coordinates": {c: np.asarray(sol.get(f"/q/{c}")).ravel().tolist() for c in names}}
+            "coordinates": {c: np.asarray(sol.get(f"/q/{c}")).ravel().tolist() for c in names}}, sol
 
 
 def _rms(a: np.ndarray, b: np.ndarray) -> float:
@@ -488,12 +484,13 @@ def main() -> None:
     ap.add_argument("--moco-predict-max-wall-time", type=float, default=1800.0, help="s, Moco's predictive cap")
     args = ap.parse_args()
 
-    runs = {"sinew": run_sinew(args.intervals, guess=args.sinew_guess)}
+    runs = {}
+    runs["sinew"], tracked = run_sinew(args.intervals, guess=args.sinew_guess)
     bw = runs["sinew"]["body_weight_n"]
     shipped_matches = abs(shipped_grf_weight() * bw - 1.0) < 1e-3  # the file already uses Moco's scale
     print(f"sinew (shipped yaml): {runs['sinew']['status']}, {runs['sinew']['wall_s']:.1f} s", flush=True)
     if not args.no_matched and not shipped_matches:
-        runs["sinew_moco_normalisation"] = run_sinew(args.intervals, {"goals.grf.weight": 1.0 / bw},
+        runs["sinew_moco_normalisation"], _ = run_sinew(args.intervals, {"goals.grf.weight": 1.0 / bw},
                                                     guess=args.sinew_guess)
         print(f"sinew (Moco's normalisation): {runs['sinew_moco_normalisation']['status']}, "
               f"{runs['sinew_moco_normalisation']['wall_s']:.1f} s", flush=True)
@@ -505,7 +502,7 @@ def main() -> None:
         print(f"Moco: {moco['status']}, {moco.get('wall_s', float('nan')):.1f} s", flush=True)
     have_moco = moco is not None and "time" in moco
     if have_moco and not args.no_matched:  # is Moco's optimum one of sinew's NLP too?
-        runs["sinew_moco_normalisation_from_moco"] = run_sinew(args.intervals, {"goals.grf.weight": 1.0 / bw},
+        runs["sinew_moco_normalisation_from_moco"], _ = run_sinew(args.intervals, {"goals.grf.weight": 1.0 / bw},
                                                               guess=moco["solution_file"])
         print(f"sinew (Moco's normalisation) from Moco's solution: "
               f"{runs['sinew_moco_normalisation_from_moco']['status']}", flush=True)
@@ -579,7 +576,7 @@ def main() -> None:
                   f"in sinew's {100 * rel['sinew_normalisation']:+.2f}%")
         out["summary"] = summary
     if args.predictive:
-        out["predictive"] = predictive(args, moco if have_moco else None, translational)
+        out["predictive"] = predictive(args, moco if have_moco else None, translational, tracked)
     Path(args.out).write_text(json.dumps(out, indent=1))
     print(f"wrote {args.out}")
 
@@ -590,10 +587,10 @@ def _normalized(r: dict) -> dict:
             "grf": {f"ground_force_{s}_v{a}": [0.0, 0.0] for s in FEET for a in "xy"}}
 
 
-def predictive(args, moco: dict | None, translational: list[str]) -> dict:
-    """predict_2d.yaml: sinew from its tracking solution and from its default guess; Moco (capped)
-    from its tracking solution. Coordinates compared on normalised time (the durations differ)."""
-    tracked = next((v for k, v in SOLUTIONS.items() if k[0] == PROBLEM.name and not k[2]), None)
+def predictive(args, moco: dict | None, translational: list[str], tracked) -> dict:
+    """predict_2d.yaml: sinew from its tracking solution `tracked` and from its default guess; Moco
+    (capped) from its tracking solution. Coordinates compared on normalised time (the durations
+    differ)."""
     res = {"sinew_from_tracking": run_sinew_predict(args.intervals, tracked),
            "sinew_from_default": run_sinew_predict(args.intervals)}
     for k in ("sinew_from_tracking", "sinew_from_default"):

@@ -21,7 +21,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 PROBLEMS = ("squat_jump_2d", "countermovement_jump_2d")
-SOLUTIONS: dict = {}  # (problem, overrides) -> Solution of this process
 #: the squat jump from other guesses (--set overrides) and at a finer mesh
 VARIANTS = {
     "default guess": {},
@@ -38,8 +37,9 @@ VARIANTS = {
 REFINE = (15, 30, 45)
 
 
-def solve(problem: str, overrides: dict, guess=None) -> dict:
-    """Solve from the problem's guess (or `guess`, a trajectory resampled onto the mesh)."""
+def solve(problem: str, overrides: dict, guess=None):
+    """Solve from the problem's guess (or `guess`, a trajectory resampled onto the mesh); returns
+    (the report row, the Solution)."""
     from ocp.problem.spec import load_problem_spec
     from ocp.run import Run, summary
 
@@ -48,7 +48,6 @@ def solve(problem: str, overrides: dict, guess=None) -> dict:
     run = Run.build(spec, print_level=0)
     sol = run.solve(guess=guess)
     info = summary(run, sol, time.perf_counter() - t0)
-    SOLUTIONS[(problem, json.dumps(overrides, sort_keys=True))] = sol
     m = info["metrics"]
     return {"problem": problem, "overrides": overrides, "status": info["status"], "iterations": info["iterations"],
             "wall_time_s": info["wall_time_s"], "solve_time_s": info["solve_time_s"],
@@ -56,7 +55,7 @@ def solve(problem: str, overrides: dict, guess=None) -> dict:
             "n_intervals": info["n_intervals"], "objective": info["objective"],
             **{k: m.get(k) for k in ("jump_height_m", "takeoff_time_s", "takeoff_vertical_velocity_mps",
                                      "peak_vertical_grf_bw", "peak_hip_joint_reaction_bw",
-                                     "peak_knee_joint_reaction_bw")}}
+                                     "peak_knee_joint_reaction_bw")}}, sol
 
 
 def _row(label: str, r: dict) -> str:
@@ -87,7 +86,7 @@ def main() -> None:
           "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for problem, label, overrides in runs:
-        r = solve(problem, overrides)
+        r, _ = solve(problem, overrides)
         r["variant"] = label
         results.append(r)
         print(_row(f"{problem}: {label}", r), flush=True)
@@ -104,11 +103,10 @@ def refine(args) -> None:
           "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in REFINE:
-        r = solve("squat_jump_2d", {"mesh.intervals": n}, guess)
+        r, sol = solve("squat_jump_2d", {"mesh.intervals": n}, guess)
         r["variant"] = "default guess" if guess is None else f"{results[-1]['n_intervals']}-interval solution"
         results.append(r)
         print(_row(f"{n} | {r['variant']}", r), flush=True)
-        sol = SOLUTIONS[("squat_jump_2d", json.dumps({"mesh.intervals": n}))]
         if not sol.success:
             break
         guess = sol
