@@ -146,6 +146,18 @@ def configure(solver, a):
     return solver
 
 
+def timed_solve(study, path):
+    # study.solve() timed; the solution unsealed (read even if it failed) and written to `path`
+    t = time.perf_counter()
+    sol = study.solve()
+    out = {"wall_s": time.perf_counter() - t, "success": bool(sol.success()), "status": sol.getStatus()}
+    sol.unseal()
+    sol.write(path)
+    out.update({"iterations": sol.getNumIterations(), "objective": sol.getObjective(),
+                "objective_terms": {n: sol.getObjectiveTerm(n) for n in sol.getObjectiveTermNames()}})
+    return sol, out
+
+
 def coordinates_of(model, sol, out):
     out["coordinates"], out["translational"] = {}, []
     for i in range(model.getCoordinateSet().getSize()):
@@ -200,12 +212,7 @@ set_bounds(problem)
 solver = configure(osim.MocoCasADiSolver.safeDownCast(study.updSolver()), a)
 setup = time.perf_counter() - t_start
 
-t = time.perf_counter()
-sol = study.solve()
-wall = time.perf_counter() - t
-success, status = bool(sol.success()), sol.getStatus()
-sol.unseal()
-sol.write(a["workdir"] + "/moco_solution.sto")
+sol, out = timed_solve(study, a["workdir"] + "/moco_solution.sto")
 contact_r, contact_l = osim.StdVectorString(), osim.StdVectorString()
 for f in a["feet"]["r"]:
     contact_r.append(f)
@@ -215,12 +222,10 @@ grf = osim.createExternalLoadsTableForGait(model, sol, contact_r, contact_l)
 osim.STOFileAdapter.write(grf, a["workdir"] + "/moco_grf.sto")
 labels = list(grf.getColumnLabels())
 state = model.initSystem()
-out = {"final_time": final_time, "setup_s": setup, "wall_s": wall, "solver_duration_s": sol.getSolverDuration(),
-       "iterations": sol.getNumIterations(), "objective": sol.getObjective(), "success": success, "status": status,
-       "objective_terms": {n: sol.getObjectiveTerm(n) for n in sol.getObjectiveTermNames()},
+out.update({"final_time": final_time, "setup_s": setup, "solver_duration_s": sol.getSolverDuration(),
        "total_mass_kg": model.getTotalMass(state), "gravity": math.sqrt(sum(model.get_gravity()[i] ** 2 for i in range(3))),
        "time": list(sol.getTimeMat()), "grf_time": list(grf.getIndependentColumn()),
-       "grf": {l: list(grf.getDependentColumn(l).to_numpy()) for l in labels if "_force_" in l and l[-2] == "v"}}
+       "grf": {l: list(grf.getDependentColumn(l).to_numpy()) for l in labels if "_force_" in l and l[-2] == "v"}})
 coordinates_of(model, sol, out)
 try:
     out["parallel"] = solver.get_parallel()
@@ -251,16 +256,8 @@ set_bounds(problem)
 solver = configure(study.initCasADiSolver(), a)
 if a.get("guess"):
     solver.setGuessFile(a["guess"])
-t = time.perf_counter()
-sol = study.solve()
-wall = time.perf_counter() - t
-success, status = bool(sol.success()), sol.getStatus()
-sol.unseal()
-sol.write(a["workdir"] + "/moco_prediction.sto")
-state = model.initSystem()
-out = {"wall_s": wall, "iterations": sol.getNumIterations(), "objective": sol.getObjective(), "success": success,
-       "status": status, "objective_terms": {n: sol.getObjectiveTerm(n) for n in sol.getObjectiveTermNames()},
-       "time": list(sol.getTimeMat())}
+sol, out = timed_solve(study, a["workdir"] + "/moco_prediction.sto")
+out["time"] = list(sol.getTimeMat())
 coordinates_of(model, sol, out)
 print("JSON" + json.dumps(out))
 """
