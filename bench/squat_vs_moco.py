@@ -9,7 +9,9 @@ constraint with multipliers, sinew eliminates it exactly (docs/coupled_joints.md
 
 OpenSim and CasADi cannot share a process (both wheels ship libcasadi), so Moco runs in a
 subprocess. sinew's wall time is spec load + model load + NLP + solver construction + the best
-of 5 solves, after one untimed warm-up build in the process (lazy imports); Moco's is
+of 5 solves, after one untimed warm-up build in the process (lazy imports), as shipped, with the
+other `expand` setting, and with `compile: true` (first with an empty cache, so the build
+includes generating and compiling the C code, then with the library cached); Moco's is
 study.solve() (its NLP construction and solve; model loading not included). Usage:
 python bench/squat_vs_moco.py [--out bench/squat_vs_moco.json] [--skip-moco]
 """
@@ -80,14 +82,14 @@ def run_moco() -> dict:
     return json.loads(line[4:])
 
 
-def run_sinew(repeats: int = 5, expand: bool | None = None) -> dict:
+def run_sinew(repeats: int = 5, overrides: dict | None = None) -> dict:
     """Build (spec, model, NLP, solver) once and solve `repeats` times; best solve time.
-    `expand`: override the problem file's solver.expand (None: as shipped)."""
+    `overrides`: --set style changes of the problem file (None: as shipped)."""
     from ocp.problem.spec import load_problem_spec
     from ocp.run import Run
 
     t = time.perf_counter()
-    run = Run.build(load_problem_spec(PROBLEM, {} if expand is None else {"solver.expand": expand}), print_level=0)
+    run = Run.build(load_problem_spec(PROBLEM, overrides or {}), print_level=0)
     run.solver._solver(False)
     build = time.perf_counter() - t
     best, sol = np.inf, None
@@ -99,7 +101,24 @@ def run_sinew(repeats: int = 5, expand: bool | None = None) -> dict:
             "objective": sol.objective, "success": sol.success, "status": sol.status, "time": sol.time.tolist(),
             **{c: sol.get(f"/q/{c}").tolist() for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_r")},
             "n_variables": run.nlp.n_variables, "n_constraints": run.nlp.n_constraints,
-            "expand": run.solver.settings.expand}
+            "expand": run.solver.settings.expand, "compile": run.solver.settings.compile}
+
+
+def compiled_variants() -> tuple[dict, dict]:
+    """`solver.compile: true`, first with an empty cache (the build includes generating and
+    compiling the C code), then again with the library cached (every later run of this NLP)."""
+    import os
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as cache:
+        before = os.environ.get("SINEW_CACHE_DIR")
+        os.environ["SINEW_CACHE_DIR"] = cache
+        try:
+            first = run_sinew(repeats=1, overrides={"solver.compile": True})
+            cached = run_sinew(overrides={"solver.compile": True})
+        finally:
+            os.environ.pop("SINEW_CACHE_DIR") if before is None else os.environ.update(SINEW_CACHE_DIR=before)
+    return first, cached
 
 
 def main() -> None:
@@ -109,29 +128,30 @@ def main() -> None:
     args = ap.parse_args()
     run_sinew(repeats=1)  # warm-up: one-time imports and file reads of this process, not timed
     s = run_sinew()
-    s_mx = run_sinew(expand=not s["expand"])  # the other evaluation mode, for comparison
+    variants = {"as shipped": s,
+                f"expand: {str(not s['expand']).lower()}": run_sinew(overrides={"solver.expand": not s["expand"]})}
+    variants["compile: true, first run (compiles)"], variants["compile: true, cached"] = compiled_variants()
     m = None if args.skip_moco else run_moco()
     print("| tool | wall s | iterations | objective | status |")
     print("|---|---|---|---|---|")
     if m:
         print(f"| Moco 4.6 | {m['wall_s']:.2f} | {m['iterations']} | {m['objective']:.6f} | {m['status']} |")
-    for label, r in ((f"sinew (as shipped, expand: {str(s['expand']).lower()})", s),
-                     (f"sinew (expand: {str(s_mx['expand']).lower()})", s_mx)):
-        print(f"| {label} | {r['wall_s']:.3f} (build {r['build_s']:.3f} + solve {r['solve_s']:.3f}) | "
+    for label, r in variants.items():
+        print(f"| sinew ({label}) | {r['wall_s']:.3f} (build {r['build_s']:.3f} + solve {r['solve_s']:.3f}) | "
               f"{r['iterations']} | {r['objective']:.6f} | {r['status']} |")
     out = {"machine": {"platform": platform.platform(), "cpus": __import__("os").cpu_count()}, "sinew": s,
-           "sinew_other_expand": s_mx, "moco": m}
+           "variants": variants, "moco": m}
     if m:
         rms = {c: float(np.degrees(np.sqrt(np.mean((np.interp(s["time"], m["time"], m[c]) - np.array(s[c])) ** 2))))
                for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_r")}
         out["rms_difference_deg"] = rms
-        out["speedup"] = m["wall_s"] / s["wall_s"]
+        out["speedup"] = {label: m["wall_s"] / r["wall_s"] for label, r in variants.items()}
         out["speedup_solve_only"] = m["wall_s"] / s["solve_s"]
-        out["speedup_other_expand"] = m["wall_s"] / s_mx["wall_s"]
         out["objective_relative_difference"] = (s["objective"] - m["objective"]) / m["objective"]
-        print(f"speed-up (Moco's study.solve() wall time over sinew build + solve) {out['speedup']:.0f}x, "
-              f"{out['speedup_other_expand']:.0f}x with expand {str(s_mx['expand']).lower()}, {out['speedup_solve_only']:.0f}x over the solve alone; objective difference {100 * out['objective_relative_difference']:+.3f}%;"
-              f" coordinate RMS difference (deg): " + ", ".join(f"{k} {v:.3f}" for k, v in rms.items()))
+        print("speed-up (Moco's study.solve() wall time over sinew build + solve): "
+              + ", ".join(f"{label} {x:.0f}x" for label, x in out["speedup"].items())
+              + f"; objective difference {100 * out['objective_relative_difference']:+.3f}%;"
+              " coordinate RMS difference (deg): " + ", ".join(f"{k} {v:.3f}" for k, v in rms.items()))
     Path(args.out).write_text(json.dumps(out, indent=2))
     print(f"wrote {args.out}")
 

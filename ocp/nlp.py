@@ -102,6 +102,10 @@ class NLP:
     build_time_s: float = 0.0
     extras: dict = field(default_factory=dict)
 
+    def problem(self) -> dict:
+        """The symbolic problem as ``casadi.nlpsol`` takes it."""
+        return {"x": self.w, "p": self.p, "f": self.f, "g": self.g}
+
     @property
     def n_variables(self) -> int:
         return int(self.w.numel())

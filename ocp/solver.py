@@ -8,13 +8,24 @@ Examples
 """
 from __future__ import annotations
 
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from .errors import InputError
 from .nlp import NLP
+
+#: C compiler flags for ``compile: true``: -O1 compiles about twice as fast as -O2 with the same
+#: solve time (squat-to-stand, docs/performance.md)
+COMPILE_FLAGS = ("-O1", "-fPIC", "-shared")
 
 
 @dataclass(frozen=True)
@@ -38,6 +49,12 @@ class IpoptSettings:
         Ipopt print level for the console (0 silences it).
     expand : bool
         Expand the MX graph to SX before solving (faster evaluation, more memory).
+    compile : bool
+        Generate C code for the NLP and its derivatives (CasADi code generation of the
+        unexpanded graph), compile it with the system C compiler (``$CC``, else ``cc``) and
+        solve with the compiled functions. The shared library is cached under
+        :func:`cache_dir` by a hash of the NLP graph, so only the first solve of an NLP pays
+        for the compilation; ``expand`` is then ignored.
     output_file : str or None
         Also write Ipopt's log (print level 5) here.
     """
@@ -50,9 +67,13 @@ class IpoptSettings:
     hessian: str = "exact"
     print_level: int = 5
     expand: bool = True
+    compile: bool = False
     output_file: str | None = None
 
-    def ipopt_options(self, warm_start: bool = False) -> dict:
+    def ipopt_options(self, warm_start: bool = False, mu_init: float | None = None) -> dict:
+        """Ipopt's options; `mu_init`: start with this barrier parameter and (almost) no push away
+        from the bounds, for a primal guess that is already a converged solution (mesh
+        continuation)."""
         opts = {"tol": self.tolerance, "constr_viol_tol": self.constraint_tolerance,
                 "max_iter": self.max_iterations, "max_wall_time": self.max_wall_time,
                 "linear_solver": self.linear_solver, "print_level": self.print_level,
@@ -60,6 +81,8 @@ class IpoptSettings:
                 "sb": "yes"}
         if self.output_file:
             opts.update({"output_file": self.output_file, "file_print_level": 5})
+        if mu_init is not None:
+            opts.update({"mu_init": mu_init, "bound_push": 1e-6, "bound_frac": 1e-6})
         if warm_start:
             opts.update({"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
                          "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
@@ -89,28 +112,31 @@ class Solver:
         self.nlp = nlp
         self.settings = settings or IpoptSettings()
         self.progress = ProgressPrinter(nlp) if progress else None
-        self._solvers: dict[bool, ca.Function] = {}
+        self._solvers: dict[tuple, ca.Function] = {}
 
-    def _solver(self, warm: bool) -> ca.Function:
-        if warm not in self._solvers:
-            prob = {"x": self.nlp.w, "p": self.nlp.p, "f": self.nlp.f, "g": self.nlp.g}
-            opts = {"ipopt": self.settings.ipopt_options(warm), "expand": self.settings.expand,
-                    "print_time": False, "error_on_fail": False}
+    def _solver(self, warm: bool, mu_init: float | None = None) -> ca.Function:
+        key = (warm, mu_init)
+        if key not in self._solvers:
+            opts = {"ipopt": self.settings.ipopt_options(warm, mu_init), "print_time": False, "error_on_fail": False}
             if self.progress is not None:
                 opts["iteration_callback"] = self.progress
-            self._solvers[warm] = ca.nlpsol("solver", "ipopt", prob, opts)
-        return self._solvers[warm]
+            if self.settings.compile:
+                self._solvers[key] = ca.nlpsol("solver", "ipopt", str(compiled_nlp(self.nlp, self.settings)), opts)
+            else:
+                self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(), {**opts, "expand": self.settings.expand})
+        return self._solvers[key]
 
-    def solve(self, w0, lam_w0=None, lam_g0=None, p=None) -> SolverResult:
+    def solve(self, w0, lam_w0=None, lam_g0=None, p=None, mu_init: float | None = None) -> SolverResult:
         """Solve from the scaled guess ``w0``; with multipliers given, an Ipopt warm start.
-        ``p``: NLP parameter values (default: the problem's)."""
+        ``p``: NLP parameter values (default: the problem's); ``mu_init``: see
+        :meth:`IpoptSettings.ipopt_options`."""
         warm = lam_w0 is not None and lam_g0 is not None
         nlp = self.nlp
         args = {"x0": np.clip(np.asarray(w0, float), nlp.lbw, nlp.ubw), "lbx": nlp.lbw, "ubx": nlp.ubw,
                 "lbg": nlp.lbg, "ubg": nlp.ubg, "p": nlp.p_default if p is None else np.asarray(p, float)}
         if warm:
             args.update(lam_x0=lam_w0, lam_g0=lam_g0)
-        solver = self._solver(warm)
+        solver = self._solver(warm, mu_init)
         if self.progress is not None:
             self.progress.reset()
             self.progress.p_value = args["p"]
@@ -123,6 +149,49 @@ class Solver:
             objective=float(sol["f"]), success=bool(stats.get("success", False)),
             status=str(stats.get("return_status", "unknown")), iterations=int(stats.get("iter_count", -1)),
             solve_time_s=elapsed, p=np.asarray(args["p"], float), stats={k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))})
+
+
+def cache_dir() -> Path:
+    """Where compiled NLPs are kept: ``$SINEW_CACHE_DIR``, else ``$XDG_CACHE_HOME/sinew`` (default
+    ``~/.cache/sinew``). Safe to delete."""
+    if os.environ.get("SINEW_CACHE_DIR"):
+        return Path(os.environ["SINEW_CACHE_DIR"])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "sinew"
+
+
+def compiled_nlp(nlp: NLP, settings: IpoptSettings) -> Path:
+    """The shared library of the NLP's functions (objective, constraints, their derivatives and,
+    for the exact Hessian, the Lagrangian Hessian) that ``casadi.nlpsol`` loads by path.
+
+    Compiled once per NLP: the file name is a hash of the serialized NLP graph, the CasADi
+    version and the Hessian mode, and is written atomically (compiled in a temporary file, then
+    renamed), so concurrent runs and interrupted compilations never leave a broken library."""
+    key = hashlib.sha256()
+    key.update(f"{ca.__version__} {settings.hessian} {' '.join(COMPILE_FLAGS)}".encode())
+    key.update(ca.Function("nlp", [nlp.w, nlp.p], [nlp.f, nlp.g]).serialize().encode())
+    where = cache_dir()
+    lib = where / f"nlp_{key.hexdigest()[:24]}.so"
+    if lib.exists():
+        return lib
+    compiler = os.environ.get("CC") or "cc"
+    if shutil.which(compiler) is None:
+        raise InputError("solver.compile", f"compiling the NLP needs a C compiler; '{compiler}' was not found "
+                                           "(install gcc or set CC), or set solver.compile: false")
+    where.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=where) as tmp:
+        gen = ca.nlpsol("generate", "ipopt", nlp.problem(), {"ipopt": settings.ipopt_options(), "expand": False})
+        cwd = os.getcwd()
+        try:  # CasADi writes the source into the working directory
+            os.chdir(tmp)
+            gen.generate_dependencies("nlp.c")
+        finally:
+            os.chdir(cwd)
+        out = subprocess.run([compiler, *COMPILE_FLAGS, "nlp.c", "-o", "nlp.so"], cwd=tmp, capture_output=True, check=False,
+                             text=True)
+        if out.returncode != 0:
+            raise RuntimeError(f"compiling the NLP failed ({compiler} {' '.join(COMPILE_FLAGS)}):\n{out.stderr[-2000:]}")
+        os.replace(Path(tmp) / "nlp.so", lib)
+    return lib
 
 
 class ProgressPrinter(ca.Callback):

@@ -26,6 +26,7 @@ variables:
   "/qdot/.*": {bounds: [-50.0, 50.0], initial: 0.0, final: 0.0}
 goals:
   effort: {type: effort, weight: 1.0}
-# expand: false: building the MX NLP takes 0.1 s, expanding it to SX 1.1 s; 19 iterations at
-# 9.5 ms (MX) instead of 4.9 ms (SX) do not make that back (docs/performance.md)
-solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000, expand: false}
+# compile: true: the NLP is compiled to C once (about 8 s, cached in ~/.cache/sinew), after which
+# a solve takes 0.035 s instead of 0.19 s unexpanded or 1.2 s with the SX expansion
+# (docs/performance.md); expand: false is what runs without a C compiler (compile: false)
+solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000, expand: false, compile: true}
