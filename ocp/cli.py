@@ -173,12 +173,36 @@ def _cmd_solve_phased(args, spec, t0) -> int:
     return _report(sol, info, out, f"phases end at {', '.join(f'{s.time[-1]:.4g}' for s in sol.phases)} s")
 
 
+def _solve_continued(args, spec, tmp):
+    """The solve of `sinew solve`: from --guess if given, else through the coarser meshes of
+    mesh.refine_from (if any) to the problem's own. Returns (run, solution, one summary per
+    coarse mesh); a failed coarse solve is returned as the result."""
+    from .run import REFINE_MU_INIT, Run, coarse_solutions, stage_summary
+
+    stages, guess, warm = [], None, None
+    if spec.mesh.refine_from and args.guess:
+        print(f"--guess given: mesh.refine_from {list(spec.mesh.refine_from)} skipped", flush=True)
+    elif spec.mesh.refine_from:
+        for crun, csol in coarse_solutions(spec, tmp, print_level=0, progress=not args.quiet):
+            stages.append(stage_summary(crun, csol))
+            print(f"mesh {crun.nlp.extras['n_intervals']} intervals: {csol.status}, {csol.iterations} iterations, "
+                  f"objective {csol.objective:.6g}", flush=True)
+            if not csol.success:
+                return crun, csol, stages
+            guess = csol
+    run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
+    if args.guess:
+        guess, warm = _guess(run, args.guess)
+    print(f"solving {spec.name}: {run.nlp.summary()}", flush=True)
+    return run, run.solve(guess=guess, warm=warm, mu_init=REFINE_MU_INIT if stages else None), stages
+
+
 def _cmd_solve(args) -> int:
     import time
 
     from .io.results import discard, new_run_dir, write_run
     from .problem.phases import PhasedSpec, load_spec
-    from .run import Run, summary
+    from .run import summary
 
     t0 = time.perf_counter()
     spec = load_spec(args.problem, _overrides(args.set))
@@ -186,11 +210,10 @@ def _cmd_solve(args) -> int:
         return _cmd_solve_phased(args, spec, t0)
     tmp, final = new_run_dir(args.out, spec.name)
     try:
-        run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
-        guess, warm = _guess(run, args.guess) if args.guess else (None, None)
-        print(f"solving {spec.name}: {run.nlp.summary()}", flush=True)
-        sol = run.solve(guess=guess, warm=warm)
+        run, sol, stages = _solve_continued(args, spec, tmp)
         info = summary(run, sol, time.perf_counter() - t0)
+        if stages:
+            info["continuation"] = stages
         out = write_run(tmp, final, run, sol, info)
     except BaseException:
         discard(tmp)

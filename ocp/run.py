@@ -1,7 +1,9 @@
 """Solve a problem end to end: spec → problem → NLP → Ipopt → Solution."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -17,7 +19,13 @@ def ipopt_settings(s, output_file: str | None = None, print_level: int | None = 
     return IpoptSettings(tolerance=s.tolerance, constraint_tolerance=s.constraint_tolerance,
                          max_iterations=s.max_iterations, max_wall_time=s.max_wall_time,
                          linear_solver=s.linear_solver, hessian=s.hessian, expand=s.expand,
+                         compile=s.compile,
                          print_level=s.print_level if print_level is None else print_level, output_file=output_file)
+
+#: Ipopt's initial barrier parameter on a finer mesh started from the coarser mesh's optimum
+#: (``mesh.refine_from``). From Ipopt's default, 0.1, the first iterations move far from that
+#: optimum: the squat jump then lands in another, lower one (docs/jump.md).
+REFINE_MU_INIT = 1e-4
 
 
 @dataclass
@@ -49,14 +57,17 @@ class Run:
         return p
 
     def solve(self, guess: Trajectory | None = None, warm: Solution | None = None,
-              parameters: dict[str, float] | None = None) -> Solution:
+              parameters: dict[str, float] | None = None, mu_init: float | None = None) -> Solution:
         """Solve from a guess trajectory (default: the problem's), or warm-start from a solution
-        of the same NLP (primal and dual). `parameters` sets NLP parameter values (no rebuild)."""
+        of the same NLP (primal and dual). `parameters` sets NLP parameter values (no rebuild);
+        `mu_init` Ipopt's initial barrier parameter for a guess that is already an optimum
+        (:data:`REFINE_MU_INIT`)."""
         p = self.parameter_vector(parameters)
         if warm is not None and warm.w is not None:
             result = self.solver.solve(warm.w, warm.lam_w, warm.lam_g, p=p)
         else:
-            result = self.solver.solve(self.initial_w(guess if guess is not None else self.default_guess()), p=p)
+            result = self.solver.solve(self.initial_w(guess if guess is not None else self.default_guess()), p=p,
+                                       mu_init=mu_init)
         return self.solution(result)
 
     def initial_w(self, guess: Trajectory) -> np.ndarray:
@@ -86,6 +97,31 @@ class Run:
                         sealed=not result.success,
                         parameters={**dict(zip(nlp.p_names, result.p.tolist())),
                                     **{k: float(x) for k, x in v["design"].items()}})
+
+
+def coarse_solutions(spec: ProblemSpec, log_dir: str | Path | None = None, print_level: int | None = None,
+                     progress: bool = False) -> Iterator[tuple[Run, Solution]]:
+    """Mesh continuation (``mesh.refine_from``): the problem built and solved on each coarser
+    mesh in turn, the first from the problem's guess, each next one from the previous mesh's
+    solution (with :data:`REFINE_MU_INIT`); yields (run, solution) per mesh, Ipopt's log in
+    ``log_dir/ipopt_<n>_intervals.log``. The caller stops at a failed solve; the last solution
+    is the guess for the problem's own mesh."""
+    guess = None
+    for n in spec.mesh.refine_from:
+        coarse = replace(spec, mesh=replace(spec.mesh, intervals=n, refine_from=()))
+        log = str(Path(log_dir) / f"ipopt_{n}_intervals.log") if log_dir is not None else None
+        run = Run.build(coarse, output_file=log, print_level=print_level, progress=progress)
+        sol = run.solve(guess=guess, mu_init=None if guess is None else REFINE_MU_INIT)
+        yield run, sol
+        guess = sol
+
+
+def stage_summary(run: Run, sol: Solution) -> dict:
+    """One coarse mesh of a continuation, for summary.json ``continuation``."""
+    full = summary(run, sol, 0.0)
+    keys = ("n_intervals", "status", "ipopt_status", "iterations", "objective", "nlp_build_time_s", "solve_time_s",
+            "metrics")
+    return {k: full[k] for k in keys}
 
 
 def summary(run: Run, sol: Solution, wall_time_s: float) -> dict:

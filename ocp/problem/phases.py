@@ -107,6 +107,9 @@ def parse_phased(data: Mapping, file: str) -> PhasedSpec:
         t0 = 0.0 if relative else t_start
         merged["time"] = {"initial": t0, "final": t0 + lo if lo == hi else [t0 + lo, t0 + hi]}
         spec = parse_problem(merged, file, prefix=key)
+        if spec.mesh.refine_from:
+            r.fail(f"{key}.mesh.refine_from", "mesh continuation is not available for phased problems "
+                                              "(solve a coarse run and pass it with --guess)")
         if relative:
             for g in spec.goals:
                 if g.type in TIMED_GOALS:

@@ -135,11 +135,14 @@ class ConstraintSpec:
 
 @dataclass(frozen=True)
 class MeshSpec:
-    """Mesh: number of intervals (uniform) and scheme; `degree` is the Radau degree (1–9)."""
+    """Mesh: number of intervals (uniform) and scheme; `degree` is the Radau degree (1–9).
+    `refine_from`: coarser meshes (increasing interval counts) solved first, each solution the
+    guess of the next mesh and the last one the guess of this mesh (mesh continuation)."""
 
     intervals: int = 50
     scheme: str = "hermite_simpson"
     degree: int = 3
+    refine_from: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -155,6 +158,7 @@ class SolverSpec:
     print_level: int = 5
     expand: bool = True  # expand the NLP graph to SX (slower to build, faster per iteration)
     threads: int = 1     # threads evaluating the per-point Functions over the grid (expand: false)
+    compile: bool = False  # compile the NLP's functions to C once (cached), see ocp.solver.IpoptSettings
 
 
 @dataclass(frozen=True)
@@ -231,10 +235,11 @@ def _with_extends(path: Path, seen: tuple[Path, ...] = ()) -> dict:
 
 
 def read_problem_data(path: str | Path, overrides: Mapping[str, Any] | None = None) -> dict:
-    """A problem YAML file as a mapping, ``extends:`` merged and ``key.path`` overrides set."""
+    """A problem YAML file as a mapping, ``extends:`` merged and ``key.path`` overrides set
+    (copies: later overrides and parsing never modify the caller's values)."""
     data = _with_extends(Path(path))
     for key, value in (overrides or {}).items():
-        _set_path(data, key, value, str(path))
+        _set_path(data, key, copy.deepcopy(value), str(path))
     return data
 
 
@@ -335,7 +340,7 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     tf = _interval(r, t["final"], "time.final", "s")
     if tf[0] <= t0:
         r.fail("time.final", f"final time must exceed the initial time {t0} s, got {list(tf)}")
-    m = r.mapping(data.get("mesh", {}) or {}, "mesh", ("intervals", "scheme", "degree"))
+    m = r.mapping(data.get("mesh", {}) or {}, "mesh", ("intervals", "scheme", "degree", "refine_from"))
     intervals = m.get("intervals", 50)
     if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 1:
         r.fail("mesh.intervals", f"expected a positive integer number of mesh intervals, got {describe(intervals)}")
@@ -345,6 +350,12 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     degree = m.get("degree", 3)
     if isinstance(degree, bool) or not isinstance(degree, int) or not 1 <= degree <= 9:
         r.fail("mesh.degree", f"expected an integer Radau degree in 1..9, got {describe(degree)}")
+    refine_from = m.get("refine_from", []) or []
+    if (not isinstance(refine_from, list) or any(isinstance(n, bool) or not isinstance(n, int) or n < 1
+                                                 for n in refine_from)
+            or refine_from != sorted(set(refine_from)) or (refine_from and refine_from[-1] >= intervals)):
+        r.fail("mesh.refine_from", f"expected a list of increasing interval counts below mesh.intervals "
+                                   f"({intervals}), got {describe(refine_from)}")
     variables = _variables(r, data.get("variables", {}) or {})
     goals = tuple(_goal(r, n, g) for n, g in _named(r, data.get("goals", {}) or {}, "goals").items())
     constraints = tuple(_constraint(r, n, c) for n, c in _named(r, data.get("constraints", {}) or {},
@@ -356,7 +367,7 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
         r.fail("metrics", f"expected a list of metric sets from {', '.join(METRIC_SETS)}, got {describe(metrics)}")
     references = _references(r, data.get("references", {}) or {}, file)
     return ProblemSpec(name=name, file=file, model=model, mode=mode, actuators=tuple(actuators), initial_time=t0,
-                       final_time=tf, mesh=MeshSpec(intervals, scheme, degree), variables=variables, goals=goals,
+                       final_time=tf, mesh=MeshSpec(intervals, scheme, degree, tuple(refine_from)), variables=variables, goals=goals,
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
                        resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters),
                        muscles=muscles, loops=tuple(loops), metrics=tuple(metrics),
@@ -478,7 +489,7 @@ def _constraint(r: Reader, name: str, value: Any) -> ConstraintSpec:
 
 def _solver(r: Reader, data: Any) -> SolverSpec:
     d = r.mapping(data, "solver", ("tolerance", "constraint_tolerance", "max_iterations", "max_wall_time",
-                                   "linear_solver", "hessian", "print_level", "expand", "threads"))
+                                   "linear_solver", "hessian", "print_level", "expand", "threads", "compile"))
     base = SolverSpec()
     kw: dict[str, Any] = {}
     for k in ("tolerance", "constraint_tolerance", "max_wall_time"):
@@ -493,8 +504,9 @@ def _solver(r: Reader, data: Any) -> SolverSpec:
         if d["hessian"] not in ("exact", "limited_memory"):
             r.fail("solver.hessian", f"expected exact or limited_memory, got {describe(d['hessian'])}")
         kw["hessian"] = d["hessian"]
-    if "expand" in d:
-        kw["expand"] = r.boolean(d["expand"], "solver.expand")
+    for k in ("expand", "compile"):
+        if k in d:
+            kw[k] = r.boolean(d[k], f"solver.{k}")
     if "linear_solver" in d:
         kw["linear_solver"] = r.name(d["linear_solver"], "solver.linear_solver")
     return SolverSpec(**{**base.__dict__, **kw})

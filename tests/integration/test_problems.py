@@ -63,7 +63,11 @@ def write(tmp_path, **changes):
     ({"goals": {"g": {"type": "endpoint", "output": "com_positon[1]"}}}, "goals.g.output",
      "did you mean 'com_position'"),
     ({"solver": {"tolerence": 1e-3}}, "solver.tolerence", "did you mean 'tolerance'"),
+    ({"solver": {"compile": "yes"}}, "solver.compile", "true or false"),
     ({"mesh": {"intervals": 10, "degree": 12}}, "mesh.degree", "1..9"),
+    ({"mesh": {"intervals": 10, "refine_from": [5, 10]}}, "mesh.refine_from", "below mesh.intervals (10)"),
+    ({"mesh": {"intervals": 10, "refine_from": [6, 3]}}, "mesh.refine_from", "increasing interval counts"),
+    ({"mesh": {"intervals": 10, "refine_from": 5}}, "mesh.refine_from", "expected a list"),
     ({"guess": {"typ": "linear"}}, "guess.typ", "did you mean 'type'"),
     ({"guess": {"final_time": -1}}, "guess.final_time", "positive number"),
     ({"guess": {"ground_contact": {"penetration": 0.01}}}, "guess.ground_contact.vertical", "missing required key"),
@@ -164,3 +168,12 @@ def test_small_variants_of_shipped_problems_solve(problem, intervals):
     spec = load_problem_spec(ROOT / "problems" / problem, {"mesh.intervals": intervals, "solver.print_level": 0})
     sol = Run.build(spec, print_level=0).solve()
     assert sol.success, sol.status
+
+
+def test_overrides_are_copied_not_modified(tmp_path):
+    """A mapping passed as an override is copied: a later dotted override into the same key
+    must not change the caller's mapping (it did, and leaked goals between test solves)."""
+    goals = {"effort": {"type": "effort"}}
+    spec = load_problem_spec(write(tmp_path), {"goals": goals, "goals.time": {"type": "final_time"}})
+    assert {g.name for g in spec.goals} == {"effort", "time"}
+    assert goals == {"effort": {"type": "effort"}}

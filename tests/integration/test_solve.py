@@ -116,3 +116,65 @@ def test_failed_solve_is_sealed():
     with pytest.raises(RuntimeError, match="sealed"):
         sol.states  # noqa: B018
     assert sol.unseal().states.shape[0] == 2
+
+
+def test_compiled_nlp_solves_like_the_interpreted_one_and_is_cached(tmp_path, monkeypatch):
+    """solver.compile: the NLP's functions as C, compiled once: the same iterates (to rounding)
+    as the interpreted NLP; a second build of the same NLP loads the cached library, another
+    mesh compiles its own."""
+    monkeypatch.setenv("SINEW_CACHE_DIR", str(tmp_path))
+    _, plain = solve(**{"mesh.intervals": 20})
+    _, first = solve(**{"mesh.intervals": 20, "solver.compile": True})
+    assert first.success and plain.success
+    assert first.objective == pytest.approx(plain.objective, rel=1e-8)
+    assert abs(first.iterations - plain.iterations) <= 1
+    assert np.abs(first.get("/q/theta") - plain.get("/q/theta")).max() < 1e-6
+    (lib,) = tmp_path.glob("nlp_*.so")
+    stamp = lib.stat().st_mtime_ns
+    _, again = solve(**{"mesh.intervals": 20, "solver.compile": True})
+    assert again.objective == first.objective and again.iterations == first.iterations
+    assert list(tmp_path.glob("nlp_*.so")) == [lib] and lib.stat().st_mtime_ns == stamp
+    solve(**{"mesh.intervals": 21, "solver.compile": True})
+    assert len(list(tmp_path.glob("nlp_*.so"))) == 2
+    assert not [p for p in tmp_path.iterdir() if p.is_dir()]  # no temporary build directory left
+
+
+def test_compile_without_a_c_compiler_is_an_input_error(tmp_path, monkeypatch):
+    from ocp.errors import InputError
+
+    monkeypatch.setenv("SINEW_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    with pytest.raises(InputError, match="solver.compile.*C compiler"):
+        solve(**{"solver.compile": True})
+    assert not list(tmp_path.glob("nlp_*.so"))
+
+
+def test_mesh_continuation_refines_the_coarse_optimum(tmp_path):
+    """mesh.refine_from: the swing-up on 10, then 20 intervals, then the problem's 40, each from
+    the previous optimum. The 40-interval optimum is the one solved directly, reached in fewer
+    iterations; summary.json lists the coarse solves and each has its Ipopt log."""
+    import json
+    import subprocess
+    import sys
+
+    import yaml
+
+    path = tmp_path / "swing.yaml"
+    data = yaml.safe_load(SWING.read_text())
+    data.update({"time": {"final": 1.2},
+                 "goals": {"effort": {"type": "effort", "weight": 1.0}}})
+    path.write_text(yaml.safe_dump(data))
+    _, direct = solve(**{"mesh.intervals": 40})
+    out = tmp_path / "results"
+    r = subprocess.run([sys.executable, "-m", "ocp", "solve", path, "--out", out, "--quiet", "--set",
+                        "mesh.intervals=40", "--set", "mesh.refine_from=[10, 20]"], capture_output=True, text=True, check=False,
+                       cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    (run,) = (out / data["name"]).iterdir()
+    info = json.loads((run / "summary.json").read_text())
+    assert info["status"] == "success" and info["n_intervals"] == 40
+    assert [s["n_intervals"] for s in info["continuation"]] == [10, 20]
+    assert all(s["status"] == "success" for s in info["continuation"])
+    assert (run / "ipopt_10_intervals.log").is_file() and (run / "ipopt_20_intervals.log").is_file()
+    assert info["objective"] == pytest.approx(direct.objective, rel=1e-6)
+    assert info["iterations"] < direct.iterations
