@@ -3,8 +3,8 @@ jump metrics from the problems' own automatic guesses at the shipped mesh; with 
 also the squat jump from three other guesses and at a finer mesh (issue: heights within 1 cm
 or the local optima reported).
 
-With --refine: only the squat jump by mesh continuation (15, 30, 45 intervals, each solved from
-the previous mesh's solution).
+With --refine: only the squat jump by mesh continuation (15, 30, 60 intervals, each solved from
+the previous mesh's solution at Ipopt's barrier parameter 1e-4, as mesh.refine_from does).
 
 Usage: python bench/jump.py [--out bench/jump.json] [--robustness] [--only squat_jump_2d] [--refine]
 """
@@ -34,22 +34,31 @@ VARIANTS = {
 
 
 #: mesh continuation (--refine): intervals, each solved from the previous mesh's solution
-REFINE = (15, 30, 45)
+REFINE = (15, 30, 60)
 
 
 def solve(problem: str, overrides: dict, guess=None):
-    """Solve from the problem's guess (or `guess`, a trajectory resampled onto the mesh); returns
-    (the report row, the Solution)."""
+    """Solve as `sinew solve` does: from the problem's guess, through its mesh.refine_from
+    meshes if it has any; or from `guess` (a coarser mesh's solution, resampled onto the mesh and
+    started at the continuation's barrier parameter), skipping them. Returns (the report row,
+    the Solution); wall time and total iterations include the coarse meshes."""
+    from dataclasses import replace
+
     from ocp.problem.spec import load_problem_spec
-    from ocp.run import Run, summary
+    from ocp.run import REFINE_MU_INIT, Run, solve_continued, summary
 
     t0 = time.perf_counter()
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml", overrides)
-    run = Run.build(spec, print_level=0)
-    sol = run.solve(guess=guess)
+    if guess is None:
+        run, sol, stages = solve_continued(spec, print_level=0)
+    else:
+        run = Run.build(replace(spec, mesh=replace(spec.mesh, refine_from=())), print_level=0)
+        sol, stages = run.solve(guess=guess, mu_init=REFINE_MU_INIT), []
     info = summary(run, sol, time.perf_counter() - t0)
     m = info["metrics"]
     return {"problem": problem, "overrides": overrides, "status": info["status"], "iterations": info["iterations"],
+            "total_iterations": info["iterations"] + sum(st["iterations"] for st in stages),
+            "continuation": [(st["n_intervals"], st["iterations"], st["metrics"].get("jump_height_m")) for st in stages],
             "wall_time_s": info["wall_time_s"], "solve_time_s": info["solve_time_s"],
             "n_variables": info["n_variables"], "n_constraints": info["n_constraints"],
             "n_intervals": info["n_intervals"], "objective": info["objective"],
@@ -61,7 +70,9 @@ def solve(problem: str, overrides: dict, guess=None):
 def _row(label: str, r: dict) -> str:
     def f(key, fmt):
         return format(r[key], fmt) if r.get(key) is not None else "-"
-    return (f"| {label} | {r['status']} | {r['iterations']} | {r['wall_time_s']:.1f} | {r['solve_time_s']:.1f} | "
+    its = str(r["iterations"]) if not r["continuation"] else \
+        " + ".join([f"{it} ({n})" for n, it, _ in r["continuation"]] + [f"{r['iterations']} ({r['n_intervals']})"])
+    return (f"| {label} | {r['status']} | {its} | {r['wall_time_s']:.1f} | {r['solve_time_s']:.1f} | "
             f"{r['n_variables']} | {f('jump_height_m', '.3f')} | {f('takeoff_vertical_velocity_mps', '.2f')} | "
             f"{f('takeoff_time_s', '.3f')} | {f('peak_vertical_grf_bw', '.2f')} | "
             f"{f('peak_hip_joint_reaction_bw', '.1f')} | {f('peak_knee_joint_reaction_bw', '.1f')} |")
@@ -103,7 +114,7 @@ def refine(args) -> None:
           "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in REFINE:
-        r, sol = solve("squat_jump_2d", {"mesh.intervals": n}, guess)
+        r, sol = solve("squat_jump_2d", {"mesh.intervals": n, "mesh.refine_from": []}, guess)
         r["variant"] = "default guess" if guess is None else f"{results[-1]['n_intervals']}-interval solution"
         results.append(r)
         print(_row(f"{n} | {r['variant']}", r), flush=True)

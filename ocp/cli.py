@@ -174,27 +174,23 @@ def _cmd_solve_phased(args, spec, t0) -> int:
 
 
 def _solve_continued(args, spec, tmp):
-    """The solve of `sinew solve`: from --guess if given, else through the coarser meshes of
-    mesh.refine_from (if any) to the problem's own. Returns (run, solution, one summary per
+    """The solve of `sinew solve`: from --guess if given, else from the problem's guess through
+    the coarser meshes of mesh.refine_from (if any). Returns (run, solution, one summary per
     coarse mesh); a failed coarse solve is returned as the result."""
-    from .run import REFINE_MU_INIT, Run, coarse_solutions, stage_summary
+    from .run import Run, solve_continued
 
-    stages, guess, warm = [], None, None
-    if spec.mesh.refine_from and args.guess:
+    def announce(run):
+        print(f"solving {spec.name}: {run.nlp.summary()}", flush=True)
+
+    if not args.guess:
+        return solve_continued(spec, log_dir=tmp, output_file=str(tmp / "ipopt.log"), print_level=0,
+                               progress=not args.quiet, on_build=announce)
+    if spec.mesh.refine_from:
         print(f"--guess given: mesh.refine_from {list(spec.mesh.refine_from)} skipped", flush=True)
-    elif spec.mesh.refine_from:
-        for crun, csol in coarse_solutions(spec, tmp, print_level=0, progress=not args.quiet):
-            stages.append(stage_summary(crun, csol))
-            print(f"mesh {crun.nlp.extras['n_intervals']} intervals: {csol.status}, {csol.iterations} iterations, "
-                  f"objective {csol.objective:.6g}", flush=True)
-            if not csol.success:
-                return crun, csol, stages
-            guess = csol
     run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
-    if args.guess:
-        guess, warm = _guess(run, args.guess)
-    print(f"solving {spec.name}: {run.nlp.summary()}", flush=True)
-    return run, run.solve(guess=guess, warm=warm, mu_init=REFINE_MU_INIT if stages else None), stages
+    guess, warm = _guess(run, args.guess)
+    announce(run)
+    return run, run.solve(guess=guess, warm=warm), []
 
 
 def _cmd_solve(args) -> int:

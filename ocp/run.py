@@ -1,7 +1,7 @@
 """Solve a problem end to end: spec → problem → NLP → Ipopt → Solution."""
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -100,7 +100,8 @@ class Run:
 
 
 def coarse_solutions(spec: ProblemSpec, log_dir: str | Path | None = None, print_level: int | None = None,
-                     progress: bool = False) -> Iterator[tuple[Run, Solution]]:
+                     progress: bool = False, on_build: Callable[[Run], None] | None = None
+                     ) -> Iterator[tuple[Run, Solution]]:
     """Mesh continuation (``mesh.refine_from``): the problem built and solved on each coarser
     mesh in turn, the first from the problem's guess, each next one from the previous mesh's
     solution (with :data:`REFINE_MU_INIT`); yields (run, solution) per mesh, Ipopt's log in
@@ -111,9 +112,30 @@ def coarse_solutions(spec: ProblemSpec, log_dir: str | Path | None = None, print
         coarse = replace(spec, mesh=replace(spec.mesh, intervals=n, refine_from=()))
         log = str(Path(log_dir) / f"ipopt_{n}_intervals.log") if log_dir is not None else None
         run = Run.build(coarse, output_file=log, print_level=print_level, progress=progress)
+        if on_build is not None:
+            on_build(run)
         sol = run.solve(guess=guess, mu_init=None if guess is None else REFINE_MU_INIT)
         yield run, sol
         guess = sol
+
+
+def solve_continued(spec: ProblemSpec, log_dir: str | Path | None = None, output_file: str | None = None,
+                    print_level: int | None = None, progress: bool = False,
+                    on_build: Callable[[Run], None] | None = None) -> tuple[Run, Solution, list[dict]]:
+    """Build and solve `spec` from its own guess, through the coarser meshes of
+    ``mesh.refine_from`` first if it has any (:func:`coarse_solutions`). Returns (run, solution,
+    one :func:`stage_summary` per coarse mesh); a failed coarse solve is returned as the result.
+    `on_build(run)` is called after each mesh's NLP is built, before it is solved."""
+    stages, guess = [], None
+    for crun, csol in coarse_solutions(spec, log_dir, print_level, progress, on_build):
+        stages.append(stage_summary(crun, csol))
+        if not csol.success:
+            return crun, csol, stages
+        guess = csol
+    run = Run.build(spec, output_file=output_file, print_level=print_level, progress=progress)
+    if on_build is not None:
+        on_build(run)
+    return run, run.solve(guess=guess, mu_init=REFINE_MU_INIT if stages else None), stages
 
 
 def stage_summary(run: Run, sol: Solution) -> dict:
