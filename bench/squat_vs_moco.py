@@ -9,9 +9,10 @@ constraint with multipliers, sinew eliminates it exactly (docs/coupled_joints.md
 
 OpenSim and CasADi cannot share a process (both wheels ship libcasadi), so Moco runs in a
 subprocess. sinew's wall time is spec load + model load + NLP + solver construction + the best
-of 5 solves, after one untimed warm-up build in the process (lazy imports), as shipped, with the
-other `expand` setting, and with `compile: true` (first with an empty cache, so the build
-includes generating and compiling the C code, then with the library cached); Moco's is
+of 5 solves, after one untimed warm-up build in the process (lazy imports; with the shipped
+`compile: true` it also fills the cache), as shipped, interpreted (`compile: false`, with either
+`expand`), and compiled with an empty cache (the build includes generating and compiling the C
+code, as on a machine's first run); Moco's is
 study.solve() (its NLP construction and solve; model loading not included). Usage:
 python bench/squat_vs_moco.py [--out bench/squat_vs_moco.json] [--skip-moco]
 """
@@ -104,21 +105,19 @@ def run_sinew(repeats: int = 5, overrides: dict | None = None) -> dict:
             "expand": run.solver.settings.expand, "compile": run.solver.settings.compile}
 
 
-def compiled_variants() -> tuple[dict, dict]:
-    """`solver.compile: true`, first with an empty cache (the build includes generating and
-    compiling the C code), then again with the library cached (every later run of this NLP)."""
+def first_compiled_run() -> dict:
+    """`solver.compile: true` with an empty cache: the build includes generating and compiling
+    the C code, as on the first run of this NLP on a machine."""
     import os
     import tempfile
 
+    before = os.environ.get("SINEW_CACHE_DIR")
     with tempfile.TemporaryDirectory() as cache:
-        before = os.environ.get("SINEW_CACHE_DIR")
         os.environ["SINEW_CACHE_DIR"] = cache
         try:
-            first = run_sinew(repeats=1, overrides={"solver.compile": True})
-            cached = run_sinew(overrides={"solver.compile": True})
+            return run_sinew(repeats=1, overrides={"solver.compile": True})
         finally:
             os.environ.pop("SINEW_CACHE_DIR") if before is None else os.environ.update(SINEW_CACHE_DIR=before)
-    return first, cached
 
 
 def main() -> None:
@@ -128,9 +127,11 @@ def main() -> None:
     args = ap.parse_args()
     run_sinew(repeats=1)  # warm-up: one-time imports and file reads of this process, not timed
     s = run_sinew()
-    variants = {"as shipped": s,
-                f"expand: {str(not s['expand']).lower()}": run_sinew(overrides={"solver.expand": not s["expand"]})}
-    variants["compile: true, first run (compiles)"], variants["compile: true, cached"] = compiled_variants()
+    variants = {"as shipped": s}
+    for expand in (False, True):
+        variants[f"compile: false, expand: {str(expand).lower()}"] = run_sinew(
+            overrides={"solver.compile": False, "solver.expand": expand})
+    variants["compile: true, first run (compiles)"] = first_compiled_run()
     m = None if args.skip_moco else run_moco()
     print("| tool | wall s | iterations | objective | status |")
     print("|---|---|---|---|---|")

@@ -22,7 +22,7 @@ INTERVALS = 15
 
 @pytest.fixture(scope="module")
 def jump():
-    spec = load_problem_spec(PROBLEM, {"mesh.intervals": INTERVALS})
+    spec = load_problem_spec(PROBLEM, {"mesh.intervals": INTERVALS, "mesh.refine_from": []})
     run = Run.build(spec, print_level=0)
     sol = run.solve()
     return run, sol, summary(run, sol, 0.0)
@@ -60,7 +60,8 @@ def test_resimulated_excitations_follow_the_collocated_motion(jump):
     node's collocated values (rad or m). Measured at 15 intervals (27 ms): median 0.007, max
     0.05; the error is the collocation error of the stiff contact on this coarse mesh."""
     _, sol, _ = jump
-    explicit = build_problem(load_problem_spec(PROBLEM, {"mesh.intervals": INTERVALS, "dynamics.mode": "explicit",
+    explicit = build_problem(load_problem_spec(PROBLEM, {"mesh.intervals": INTERVALS, "mesh.refine_from": [],
+                                                         "dynamics.mode": "explicit",
                                                          "dynamics.muscles.tendon": "explicit"}))
     model = explicit.model
     assert list(model.state_names) == list(sol.state_names)

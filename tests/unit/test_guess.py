@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_jump_guess_keeps_the_feet_on_the_ground_and_speeds_consistent():
-    spec = load_problem_spec(ROOT / "problems/jump/squat_jump_2d.yaml", {"mesh.intervals": 6})
+    spec = load_problem_spec(ROOT / "problems/jump/squat_jump_2d.yaml", {"mesh.intervals": 6, "mesh.refine_from": []})
     run = Run.build(spec, print_level=0)
     g = run.default_guess()
     sk = run.problem.model.skeleton
