@@ -10,7 +10,8 @@
 #   down (no countermovement: that is the other problem, countermovement_jump_2d.yaml). The forefoot spheres
 #   stay on the ground until then (no hopping inside the push-off). Left and right excitations
 #   are equal. The guess is built automatically: a linear extension from the squat towards an
-#   upright, plantar-flexed take-off pose with the feet kept on the ground (see guess:).
+#   upright, plantar-flexed take-off pose with the feet kept on the ground (see guess:). It is
+#   solved on 15 mesh intervals first, and that optimum refined on 30 (mesh.refine_from).
 # States: /q/* and /qdot/* of the 10 coordinates (rad, m; rad/s, m/s),
 #   /muscle/<m>/activation (-) and /muscle/<m>/tendon_force (normalized, -) of the 18 muscles.
 # Controls: /control/<m>/excitation (-), /control/<m>/tendon_force_derivative (1/s),
@@ -23,7 +24,7 @@ dynamics:
   actuators:
     lumbar: {optimal_force: 150.0, bounds: [-1, 1]}   # N m; replaces the model's lumbarAct (force 1, control +-150)
 time: {final: [0.2, 0.8]}   # s
-mesh: {intervals: 30, scheme: hermite_simpson}
+mesh: {intervals: 30, scheme: hermite_simpson, refine_from: [15]}   # 15 -> 30: the same optimum (docs/jump.md)
 variables:
   /q/pelvis_tilt: {bounds: [-1.2, 0.5], initial: [-0.55, -0.3]}
   /q/pelvis_tx: {bounds: [-0.5, 0.5]}

@@ -43,18 +43,22 @@ def test_arm_reach_with_exact_wrapping_paths():
 
 @pytest.mark.parametrize("problem", ["squat_jump_2d", "countermovement_jump_2d"])
 def test_full_size_jumps(problem):
-    """The shipped jumps at their shipped mesh (30 intervals) from their automatic guesses.
-    Measured: squat jump (elastic tendons) 0.23 m, take-off 1.93 m/s; countermovement jump
-    (rigid tendons) 0.26 m, 1.83 m/s."""
-    from ocp.run import Run, summary
+    """The shipped jumps as `sinew solve` runs them, from their automatic guesses: the squat jump
+    on 15 intervals, refined on its shipped 30 (mesh.refine_from), the countermovement jump on 30.
+    The refined squat jump keeps the 15-interval optimum (measured 0.2806 m, then 0.2805 m,
+    take-off 2.02 m/s); the countermovement jump (rigid tendons) reaches 0.26 m, 1.83 m/s."""
+    from ocp.run import solve_continued, summary
 
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")
-    run = Run.build(spec, print_level=0)
-    sol = run.solve()
+    run, sol, stages = solve_continued(spec, print_level=0)
     assert sol.success, sol.status
+    assert run.nlp.extras["n_intervals"] == 30
     m = summary(run, sol, 0.0)["metrics"]
     assert m["jump_height_m"] > 0.15
     assert m["takeoff_vertical_velocity_mps"] > 1.2
+    for stage in stages:  # mesh continuation: the finer mesh refines the coarse optimum
+        assert stage["status"] == "success"
+        assert abs(m["jump_height_m"] - stage["metrics"]["jump_height_m"]) < 0.01
 
 
 def test_two_phase_squat_jump_reaches_the_ballistic_apex():
