@@ -180,8 +180,8 @@ def phased_summary(prun: PhasedRun, sol: PhasedSolution, wall_time_s: float) -> 
     return {"problem": prun.spec.name, "status": "success" if sol.success else "failed",
             "ipopt_status": sol.status, "iterations": sol.iterations, "objective": sol.objective,
             "objective_terms": sol.objective_terms, "wall_time_s": wall_time_s,
-            "nlp_build_time_s": nlp.build_time_s, "solve_time_s": sol.solve_time_s,
-            "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints,
+            "nlp_build_time_s": nlp.build_time_s, "solver_init_time_s": prun.solver.init_time_s,
+            "solve_time_s": sol.solve_time_s, "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints,
             "final_time": float(sol.phases[-1].time[-1]),
             "phases": {name: {**summary(r, s, wall_time_s), "initial_time": float(s.time[0])}
                        for name, r, s in zip(prun.spec.phase_names, prun.runs, sol.phases)}}

@@ -141,7 +141,8 @@ def solve_continued(spec: ProblemSpec, log_dir: str | Path | None = None, output
 def stage_summary(run: Run, sol: Solution) -> dict:
     """One coarse mesh of a continuation, for summary.json ``continuation``."""
     full = summary(run, sol, 0.0)
-    keys = ("n_intervals", "status", "ipopt_status", "iterations", "objective", "nlp_build_time_s", "solve_time_s",
+    keys = ("n_intervals", "status", "ipopt_status", "iterations", "objective", "nlp_build_time_s",
+            "solver_init_time_s", "solve_time_s",
             "metrics")
     return {k: full[k] for k in keys}
 
@@ -151,7 +152,9 @@ def summary(run: Run, sol: Solution, wall_time_s: float) -> dict:
     nlp, spec = run.nlp, run.problem.spec
     return {"problem": spec.name, "status": "success" if sol.success else "failed", "ipopt_status": sol.status,
             "iterations": sol.iterations, "objective": sol.objective, "objective_terms": sol.objective_terms,
-            "wall_time_s": wall_time_s, "nlp_build_time_s": nlp.build_time_s, "solve_time_s": sol.solve_time_s,
+            "wall_time_s": wall_time_s, "nlp_build_time_s": nlp.build_time_s,
+            "solver_init_time_s": run.solver.init_time_s if run.solver is not None else 0.0,
+            "solve_time_s": sol.solve_time_s,
             "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints,
             "n_intervals": nlp.extras["n_intervals"], "scheme": nlp.extras["scheme"],
             "final_time": float(sol.time[-1]), "metrics": _metrics(run, sol)}

@@ -113,10 +113,13 @@ class Solver:
         self.settings = settings or IpoptSettings()
         self.progress = ProgressPrinter(nlp) if progress else None
         self._solvers: dict[tuple, ca.Function] = {}
+        #: s spent constructing Ipopt solvers (CasADi derivatives, expansion or compilation)
+        self.init_time_s = 0.0
 
     def _solver(self, warm: bool, mu_init: float | None = None) -> ca.Function:
         key = (warm, mu_init)
         if key not in self._solvers:
+            t = time.perf_counter()
             opts = {"ipopt": self.settings.ipopt_options(warm, mu_init), "print_time": False, "error_on_fail": False}
             if self.progress is not None:
                 opts["iteration_callback"] = self.progress
@@ -124,6 +127,7 @@ class Solver:
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", str(compiled_nlp(self.nlp, self.settings)), opts)
             else:
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(), {**opts, "expand": self.settings.expand})
+            self.init_time_s += time.perf_counter() - t
         return self._solvers[key]
 
     def solve(self, w0, lam_w0=None, lam_g0=None, p=None, mu_init: float | None = None) -> SolverResult:

@@ -101,7 +101,7 @@ def test_cli_solve_writes_a_run_and_bad_input_leaves_it_untouched(tmp_path):
         assert (run / f).is_file(), f
     summary = json.loads((run / "summary.json").read_text())
     for k in ("problem", "status", "ipopt_status", "iterations", "objective", "objective_terms", "wall_time_s",
-              "nlp_build_time_s", "solve_time_s", "n_variables", "n_constraints", "n_intervals", "scheme",
+              "nlp_build_time_s", "solver_init_time_s", "solve_time_s", "n_variables", "n_constraints", "n_intervals", "scheme",
               "final_time", "metrics"):
         assert k in summary
     assert summary["status"] == "success"
