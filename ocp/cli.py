@@ -179,8 +179,12 @@ def _solve_continued(args, spec, tmp):
     coarse mesh); a failed coarse solve is returned as the result."""
     from .run import Run, solve_continued
 
+    meshes = [*spec.mesh.refine_from, spec.mesh.intervals]
+
     def announce(run):
-        print(f"solving {spec.name}: {run.nlp.summary()}", flush=True)
+        n = run.nlp.extras["n_intervals"]
+        step = f" (mesh {meshes.index(n) + 1} of {len(meshes)}, {n} intervals)" if len(meshes) > 1 and not args.guess else ""
+        print(f"solving {spec.name}{step}: {run.nlp.summary()}", flush=True)
 
     if not args.guess:
         return solve_continued(spec, log_dir=tmp, output_file=str(tmp / "ipopt.log"), print_level=0,
