@@ -22,6 +22,7 @@ def ipopt_settings(s, output_file: str | None = None, print_level: int | None = 
                          compile=s.compile,
                          print_level=s.print_level if print_level is None else print_level, output_file=output_file)
 
+
 #: Ipopt's initial barrier parameter on a finer mesh started from the coarser mesh's optimum
 #: (``mesh.refine_from``). From Ipopt's default, 0.1, the first iterations move far from that
 #: optimum: the squat jump then lands in another, lower one (docs/jump.md).
@@ -142,8 +143,7 @@ def stage_summary(run: Run, sol: Solution) -> dict:
     """One coarse mesh of a continuation, for summary.json ``continuation``."""
     full = summary(run, sol, 0.0)
     keys = ("n_intervals", "status", "ipopt_status", "iterations", "objective", "nlp_build_time_s",
-            "solver_init_time_s", "solve_time_s",
-            "metrics")
+            "solver_init_time_s", "solve_time_s", "metrics")
     return {k: full[k] for k in keys}
 
 
