@@ -43,9 +43,12 @@ class Problem:
 
     def transcribe(self):
         from ..transcription import Transcription, make_scheme
+        from ..transcription.base import mesh_boundaries
 
-        scheme = make_scheme(self.spec.mesh.scheme, self.spec.mesh.degree)
-        return Transcription(self, scheme, self.spec.mesh.intervals, max(1, self.spec.solver.threads)).build()
+        mesh = self.spec.mesh
+        scheme = make_scheme(mesh.scheme, mesh.degree)
+        boundaries = mesh_boundaries(mesh.intervals, mesh.density) if mesh.density else None
+        return Transcription(self, scheme, mesh.intervals, max(1, self.spec.solver.threads), boundaries).build()
 
 
 def build_problem(spec: ProblemSpec) -> Problem:

@@ -9,6 +9,7 @@ name (``/qdot/.*``); later entries override earlier ones key by key.
 from __future__ import annotations
 
 import copy
+import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -137,12 +138,15 @@ class ConstraintSpec:
 class MeshSpec:
     """Mesh: number of intervals (uniform) and scheme; `degree` is the Radau degree (1–9).
     `refine_from`: coarser meshes (increasing interval counts) solved first, each solution the
-    guess of the next mesh and the last one the guess of this mesh (mesh continuation)."""
+    guess of the next mesh and the last one the guess of this mesh (mesh continuation).
+    `density`: ((start fraction, weight), ...), the relative density of intervals from each
+    start (a fraction of the duration) to the next; empty: uniform."""
 
     intervals: int = 50
     scheme: str = "hermite_simpson"
     degree: int = 3
     refine_from: tuple[int, ...] = ()
+    density: tuple[tuple[float, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -340,7 +344,8 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     tf = _interval(r, t["final"], "time.final", "s")
     if tf[0] <= t0:
         r.fail("time.final", f"final time must exceed the initial time {t0} s, got {list(tf)}")
-    m = r.mapping(data.get("mesh", {}) or {}, "mesh", ("intervals", "scheme", "degree", "refine_from"))
+    m = r.mapping(data.get("mesh", {}) or {}, "mesh", ("intervals", "scheme", "degree", "refine_from",
+                                                                  "density"))
     intervals = m.get("intervals", 50)
     if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 1:
         r.fail("mesh.intervals", f"expected a positive integer number of mesh intervals, got {describe(intervals)}")
@@ -356,6 +361,7 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
             or refine_from != sorted(set(refine_from)) or (refine_from and refine_from[-1] >= intervals)):
         r.fail("mesh.refine_from", f"expected a list of increasing interval counts below mesh.intervals "
                                    f"({intervals}), got {describe(refine_from)}")
+    density = _density(r, m.get("density", []) or [])
     variables = _variables(r, data.get("variables", {}) or {})
     goals = tuple(_goal(r, n, g) for n, g in _named(r, data.get("goals", {}) or {}, "goals").items())
     constraints = tuple(_constraint(r, n, c) for n, c in _named(r, data.get("constraints", {}) or {},
@@ -367,7 +373,7 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
         r.fail("metrics", f"expected a list of metric sets from {', '.join(METRIC_SETS)}, got {describe(metrics)}")
     references = _references(r, data.get("references", {}) or {}, file)
     return ProblemSpec(name=name, file=file, model=model, mode=mode, actuators=tuple(actuators), initial_time=t0,
-                       final_time=tf, mesh=MeshSpec(intervals, scheme, degree, tuple(refine_from)), variables=variables, goals=goals,
+                       final_time=tf, mesh=MeshSpec(intervals, scheme, degree, tuple(refine_from), density), variables=variables, goals=goals,
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
                        resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters),
                        muscles=muscles, loops=tuple(loops), metrics=tuple(metrics),
@@ -485,6 +491,22 @@ def _constraint(r: Reader, name: str, value: Any) -> ConstraintSpec:
     if "at" in params and params["at"] not in ("initial", "final"):
         r.fail(f"{key}.at", f"expected initial or final, got {describe(params['at'])}")
     return ConstraintSpec(name, t, params, r.where(key))
+
+
+def _density(r: Reader, data: Any) -> tuple[tuple[float, float], ...]:
+    """mesh.density: [[start fraction, weight], ...], starts increasing from 0 below 1, weights > 0."""
+    expected = ("expected a list of [start fraction, weight] pairs, the first start 0, starts increasing "
+                "below 1 and positive weights (e.g. [[0, 1], [0.7, 3]]: three times denser in the last 30%)")
+    ok = isinstance(data, list) and all(
+        isinstance(d, list) and len(d) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in d)
+        for d in data)
+    if not ok:
+        r.fail("mesh.density", f"{expected}, got {describe(data)}")
+    starts = [float(d[0]) for d in data]
+    if data and (starts[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(starts)) or starts[-1] >= 1.0
+                 or any(d[1] <= 0 for d in data)):
+        r.fail("mesh.density", f"{expected}, got {describe(data)}")
+    return tuple((float(a), float(w)) for a, w in data)
 
 
 def _solver(r: Reader, data: Any) -> SolverSpec:

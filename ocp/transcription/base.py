@@ -16,14 +16,31 @@ from ..nlp import NLP, VarLayout
 from .schemes import Scheme
 
 
-class Transcription:
-    """Direct collocation of a single-phase problem on a uniform mesh."""
+def mesh_boundaries(n_intervals: int, density=()) -> np.ndarray:
+    """Normalized mesh-interval boundaries (n_intervals + 1, from 0 to 1). Uniform without
+    `density`; else ``density`` is ((start fraction, weight), ...), a piecewise-constant density
+    of intervals over the normalized time (first start 0): boundary k sits where the integral of
+    the density reaches k / n_intervals of its total."""
+    if not density:
+        return np.linspace(0.0, 1.0, n_intervals + 1)
+    starts = np.array([d[0] for d in density] + [1.0], float)
+    weights = np.array([d[1] for d in density], float)
+    cumulative = np.concatenate([[0.0], np.cumsum(weights * np.diff(starts))])
+    return np.interp(np.linspace(0.0, cumulative[-1], n_intervals + 1), cumulative, starts)
 
-    def __init__(self, problem, scheme: Scheme, n_intervals: int, n_threads: int = 1):
+
+class Transcription:
+    """Direct collocation of a single-phase problem on a mesh of `n_intervals` intervals,
+    uniform unless `boundaries` (normalized, :func:`mesh_boundaries`) are given."""
+
+    def __init__(self, problem, scheme: Scheme, n_intervals: int, n_threads: int = 1,
+                 boundaries: np.ndarray | None = None):
         self.problem = problem
         self.scheme = scheme
         self.n_intervals = n_intervals
         self.n_threads = n_threads
+        self.boundaries = mesh_boundaries(n_intervals) if boundaries is None else np.asarray(boundaries, float)
+        self.uniform = boundaries is None
 
     # ------------------------------------------------------------------ grid
     @property
@@ -32,18 +49,19 @@ class Transcription:
 
     def grid_fractions(self) -> np.ndarray:
         """Normalized grid point times in [0, 1]."""
-        m, N = self.scheme.points_per_interval, self.n_intervals
+        m, N, b = self.scheme.points_per_interval, self.n_intervals, self.boundaries
         frac = np.zeros(self.n_points)
         for k in range(N):
-            frac[1 + k * m: 1 + (k + 1) * m] = (k + self.scheme.tau[1:]) / N
+            frac[1 + k * m: 1 + (k + 1) * m] = ((k + self.scheme.tau[1:]) / N if self.uniform
+                                                 else b[k] + self.scheme.tau[1:] * (b[k + 1] - b[k]))
         return frac
 
     def quadrature_weights(self) -> np.ndarray:
         """w_i with ∫_t0^tf g dt ≈ (tf − t0) Σ_i w_i g_i over the grid points."""
-        m, N, w = self.scheme.points_per_interval, self.n_intervals, self.scheme.w
+        m, N, w, b = self.scheme.points_per_interval, self.n_intervals, self.scheme.w, self.boundaries
         q = np.zeros(self.n_points)
         for k in range(N):
-            q[k * m: k * m + m + 1] += w / N
+            q[k * m: k * m + m + 1] += w / N if self.uniform else w * (b[k + 1] - b[k])
         return q
 
     # ------------------------------------------------------------------ build
@@ -130,7 +148,8 @@ class Transcription:
         Pm = ca.repmat(P, 1, npts)
         F = model.dynamics.map(npts, "thread", self.n_threads)(X, Z, U, Pm)
         m, N = sch.points_per_interval, self.n_intervals
-        h = duration / N
+        # interval lengths (s): a number, or a row over the intervals on a non-uniform mesh
+        h = duration / N if self.uniform else ca.repmat(duration * ca.DM(np.diff(self.boundaries)).T, F.shape[0], 1)
         D = []
         for i in range(m):
             acc = 0

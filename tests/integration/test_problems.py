@@ -68,6 +68,9 @@ def write(tmp_path, **changes):
     ({"mesh": {"intervals": 10, "refine_from": [5, 10]}}, "mesh.refine_from", "below mesh.intervals (10)"),
     ({"mesh": {"intervals": 10, "refine_from": [6, 3]}}, "mesh.refine_from", "increasing interval counts"),
     ({"mesh": {"intervals": 10, "refine_from": 5}}, "mesh.refine_from", "expected a list"),
+    ({"mesh": {"intervals": 10, "density": [[0.1, 1]]}}, "mesh.density", "the first start 0"),
+    ({"mesh": {"intervals": 10, "density": [[0, 1], [0.5, -2]]}}, "mesh.density", "positive weights"),
+    ({"mesh": {"intervals": 10, "density": [0, 1]}}, "mesh.density", "start fraction, weight"),
     ({"guess": {"typ": "linear"}}, "guess.typ", "did you mean 'type'"),
     ({"guess": {"final_time": -1}}, "guess.final_time", "positive number"),
     ({"guess": {"ground_contact": {"penetration": 0.01}}}, "guess.ground_contact.vertical", "missing required key"),
@@ -177,3 +180,17 @@ def test_overrides_are_copied_not_modified(tmp_path):
     spec = load_problem_spec(write(tmp_path), {"goals": goals, "goals.time": {"type": "final_time"}})
     assert {g.name for g in spec.goals} == {"effort", "time"}
     assert goals == {"effort": {"type": "effort"}}
+
+
+def test_mesh_density_gives_a_non_uniform_grid(tmp_path):
+    """mesh.density [[0, 1], [0.6, 2]] on 7 intervals: three intervals of 0.2 then four of 0.1
+    (fractions of the duration), on the NLP's grid and in a solved run."""
+    from ocp.run import Run
+
+    spec = load_problem_spec(write(tmp_path, mesh={"intervals": 7, "scheme": "trapezoidal",
+                                                   "density": [[0, 1], [0.6, 2]]}))
+    assert spec.mesh.density == ((0.0, 1.0), (0.6, 2.0))
+    run = Run.build(spec, print_level=0)
+    sol = run.solve()
+    assert sol.success
+    assert sol.time == pytest.approx([0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0])

@@ -22,39 +22,45 @@ def msd(m=2.0, k=30.0, c=1.5):
                     lambda x, u: ca.vertcat(x[1], (u[0] - k * x[0] - c * x[1]) / m))
 
 
-def _solve(problem, settings=None):
+def _solve(problem, settings=None, boundaries=None):
     nlp = Transcription(problem, make_scheme(problem.spec.mesh.scheme, problem.spec.mesh.degree),
-                        problem.spec.mesh.intervals).build()
+                        problem.spec.mesh.intervals, boundaries=boundaries).build()
     run = Run(problem, nlp, Solver(nlp, settings or IpoptSettings(tolerance=1e-10, constraint_tolerance=1e-10,
                                                                  print_level=0)))
     return run, run.solve()
 
 
-def test_defects_equal_hand_formulas_on_three_nodes():
-    """Trapezoidal and Hermite–Simpson defects of a mass–spring–damper with 2 intervals."""
+@pytest.mark.parametrize("boundaries", [None, [0.0, 0.25, 1.0]], ids=["uniform", "non-uniform"])
+def test_defects_equal_hand_formulas_on_three_nodes(boundaries):
+    """Trapezoidal and Hermite–Simpson defects of a mass–spring–damper with 2 intervals, equal
+    or of lengths T/4 and 3T/4 (mesh.density)."""
     m, k, c, T = 2.0, 30.0, 1.5, 0.8
     model = msd(m, k, c)
     f = lambda x, v, u: np.array([v, (u - k * x - c * v) / m])  # noqa: E731
     rng = np.random.default_rng(0)
+    hs = T * np.diff(boundaries if boundaries is not None else [0.0, 0.5, 1.0])
     for scheme in ("trapezoidal", "hermite_simpson"):
         pb = make_problem(model, [effort_goal(model)], T, {}, {}, 2, scheme)
-        nlp = Transcription(pb, make_scheme(scheme), 2).build()
+        nlp = Transcription(pb, make_scheme(scheme), 2, boundaries=boundaries).build()
         w = rng.normal(size=nlp.n_variables)
         g = np.array(ca.Function("g", [nlp.w], [nlp.g])(w)).ravel()
         vals = nlp.layout.unpack(w)
         X, U = vals["X"], vals["U"][0]
-        h = T / 2
         expected = []
         if scheme == "trapezoidal":
-            for i in range(2):
+            for i, h in enumerate(hs):
                 d = X[:, i + 1] - X[:, i] - h / 2 * (f(*X[:, i], U[i]) + f(*X[:, i + 1], U[i + 1]))
                 expected.append(d)
         else:
-            for i in range(2):
+            for i, h in enumerate(hs):
                 x0, xm, x1 = X[:, 2 * i], X[:, 2 * i + 1], X[:, 2 * i + 2]
                 f0, fm, f1 = f(*x0, U[2 * i]), f(*xm, U[2 * i + 1]), f(*x1, U[2 * i + 2])
                 expected.append(np.concatenate([xm - (x0 + x1) / 2 - h / 8 * (f0 - f1),
                                                 x1 - x0 - h / 6 * (f0 + 4 * fm + f1)]))
+            times = np.array(nlp.time(T)).ravel()
+            assert np.allclose(times, T * np.array([0, boundaries[1] / 2 if boundaries else 0.25,
+                                                    *([boundaries[1]] if boundaries else [0.5]),
+                                                    (1 + (boundaries[1] if boundaries else 0.5)) / 2, 1.0]))
         expected = np.concatenate(expected)
         assert np.allclose(g[:len(expected)], expected, atol=1e-12), scheme
         assert len(g) == len(expected)
@@ -120,6 +126,37 @@ def test_convergence_order_of_the_objective(scheme, degree, expected_order):
     errors = [abs(_solve(bryson_ho_problem(scheme, degree, n))[1].objective - J) for n in meshes]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert orders.min() > expected_order - 0.7, (errors, orders)
+
+
+@pytest.mark.parametrize("scheme, degree, expected_order", [("trapezoidal", 3, 2), ("hermite_simpson", 3, 4),
+                                                            ("radau", 1, 1), ("radau", 2, 3), ("radau", 3, 5)],
+                         ids=["trapezoidal", "hermite_simpson", "radau1", "radau2", "radau3"])
+def test_non_uniform_mesh_converges_at_the_scheme_order(scheme, degree, expected_order):
+    """mesh.density [[0, 1], [0.5, 3]]: the second half three times denser (on 16 intervals the
+    first four are 1/8 long, the last twelve 1/24). Grid times follow the boundaries, the
+    quadrature weights sum to 1, Bryson–Ho's objective error shrinks at the scheme's order as
+    the interval count doubles (margin 0.7), and the schemes whose polynomials hold Kirk's cubic
+    stay exact on the non-uniform mesh."""
+    from ocp.transcription.base import mesh_boundaries
+
+    density = ((0.0, 1.0), (0.5, 3.0))
+    b = mesh_boundaries(16, density)
+    assert np.allclose(np.diff(b), [1 / 8] * 4 + [1 / 24] * 12)
+    run, sol = _solve(bryson_ho_problem(scheme, degree, 16), boundaries=b)
+    assert sol.success and np.isclose(run.nlp.extras["quadrature"].sum(), 1.0)
+    m = run.nlp.layout.n_points // 16
+    assert np.allclose(sol.time[::m], b)
+    J = 0.5 * np.tanh(1.0)
+    meshes = (4, 8, 16)  # interval counts that put a boundary at the density change
+    errors = [abs(_solve(bryson_ho_problem(scheme, degree, n), boundaries=mesh_boundaries(n, density))[1].objective - J)
+              for n in meshes]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert orders.min() > expected_order - 0.7, (errors, orders)
+    if scheme == "hermite_simpson" or (scheme == "radau" and degree >= 2):  # exact objective on Kirk's cubic,
+        _, kirk = _solve(kirk_problem(scheme, degree, 16), boundaries=b)       # and x(t) too from degree 3
+        assert kirk.objective == pytest.approx(12.0, rel=1e-8)
+        if degree >= 3:
+            assert np.abs(kirk.get("/q/x") - (3 * kirk.time**2 - 2 * kirk.time**3)).max() < 1e-6
 
 
 def test_guess_layout_round_trip():
