@@ -179,11 +179,11 @@ def _solve_continued(args, spec, tmp):
     coarse mesh); a failed coarse solve is returned as the result."""
     from .run import Run, solve_continued
 
-    meshes = [*spec.mesh.refine_from, spec.mesh.intervals]
+    meshes = [] if args.guess else [*spec.mesh.refine_from, spec.mesh.intervals]  # the continuation's
 
     def announce(run):
         n = run.nlp.extras["n_intervals"]
-        step = f" (mesh {meshes.index(n) + 1} of {len(meshes)}, {n} intervals)" if len(meshes) > 1 and not args.guess else ""
+        step = f" (mesh {meshes.index(n) + 1} of {len(meshes)}, {n} intervals)" if len(meshes) > 1 else ""
         print(f"solving {spec.name}{step}: {run.nlp.summary()}", flush=True)
 
     if not args.guess:

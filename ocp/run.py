@@ -1,7 +1,7 @@
 """Solve a problem end to end: spec → problem → NLP → Ipopt → Solution."""
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -100,43 +100,32 @@ class Run:
                                     **{k: float(x) for k, x in v["design"].items()}})
 
 
-def coarse_solutions(spec: ProblemSpec, log_dir: str | Path | None = None, print_level: int | None = None,
-                     progress: bool = False, on_build: Callable[[Run], None] | None = None
-                     ) -> Iterator[tuple[Run, Solution]]:
-    """Mesh continuation (``mesh.refine_from``): the problem built and solved on each coarser
-    mesh in turn, the first from the problem's guess, each next one from the previous mesh's
-    solution (with :data:`REFINE_MU_INIT`); yields (run, solution) per mesh, Ipopt's log in
-    ``log_dir/ipopt_<n>_intervals.log``. The caller stops at a failed solve; the last solution
-    is the guess for the problem's own mesh."""
-    guess = None
-    for n in spec.mesh.refine_from:
-        coarse = replace(spec, mesh=replace(spec.mesh, intervals=n, refine_from=()))
-        log = str(Path(log_dir) / f"ipopt_{n}_intervals.log") if log_dir is not None else None
-        run = Run.build(coarse, output_file=log, print_level=print_level, progress=progress)
-        if on_build is not None:
-            on_build(run)
-        sol = run.solve(guess=guess, mu_init=None if guess is None else REFINE_MU_INIT)
-        yield run, sol
-        guess = sol
-
-
 def solve_continued(spec: ProblemSpec, log_dir: str | Path | None = None, output_file: str | None = None,
                     print_level: int | None = None, progress: bool = False,
                     on_build: Callable[[Run], None] | None = None) -> tuple[Run, Solution, list[dict]]:
-    """Build and solve `spec` from its own guess, through the coarser meshes of
-    ``mesh.refine_from`` first if it has any (:func:`coarse_solutions`). Returns (run, solution,
-    one :func:`stage_summary` per coarse mesh); a failed coarse solve is returned as the result.
-    `on_build(run)` is called after each mesh's NLP is built, before it is solved."""
+    """Build and solve `spec` from its own guess; with ``mesh.refine_from`` (mesh continuation)
+    first on each coarser mesh in turn, each next mesh (and finally `spec`'s own) from the
+    previous mesh's solution with :data:`REFINE_MU_INIT`. Coarse meshes write Ipopt's log to
+    ``log_dir/ipopt_<n>_intervals.log``. Returns (run, solution, one :func:`stage_summary` per
+    coarse mesh); a failed coarse solve is returned as the result. `on_build(run)` is called
+    after each mesh's NLP is built, before it is solved."""
+    def build_and_solve(mesh_spec, log, guess):
+        run = Run.build(mesh_spec, output_file=log, print_level=print_level, progress=progress)
+        if on_build is not None:
+            on_build(run)
+        return run, run.solve(guess=guess, mu_init=None if guess is None else REFINE_MU_INIT)
+
     stages, guess = [], None
-    for crun, csol in coarse_solutions(spec, log_dir, print_level, progress, on_build):
-        stages.append(stage_summary(crun, csol))
-        if not csol.success:
-            return crun, csol, stages
-        guess = csol
-    run = Run.build(spec, output_file=output_file, print_level=print_level, progress=progress)
-    if on_build is not None:
-        on_build(run)
-    return run, run.solve(guess=guess, mu_init=REFINE_MU_INIT if stages else None), stages
+    for n in spec.mesh.refine_from:
+        coarse = replace(spec, mesh=replace(spec.mesh, intervals=n, refine_from=()))
+        log = str(Path(log_dir) / f"ipopt_{n}_intervals.log") if log_dir is not None else None
+        run, sol = build_and_solve(coarse, log, guess)
+        stages.append(stage_summary(run, sol))
+        if not sol.success:
+            return run, sol, stages
+        guess = sol
+    run, sol = build_and_solve(spec, output_file, guess)
+    return run, sol, stages
 
 
 def stage_summary(run: Run, sol: Solution) -> dict:

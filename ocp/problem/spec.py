@@ -136,7 +136,7 @@ class ConstraintSpec:
 
 @dataclass(frozen=True)
 class MeshSpec:
-    """Mesh: number of intervals (uniform) and scheme; `degree` is the Radau degree (1–9).
+    """Mesh: number of intervals and scheme; `degree` is the Radau degree (1–9).
     `refine_from`: coarser meshes (increasing interval counts) solved first, each solution the
     guess of the next mesh and the last one the guess of this mesh (mesh continuation).
     `density`: ((start fraction, weight), ...), the relative density of intervals from each

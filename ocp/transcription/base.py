@@ -39,8 +39,11 @@ class Transcription:
         self.scheme = scheme
         self.n_intervals = n_intervals
         self.n_threads = n_threads
-        self.boundaries = mesh_boundaries(n_intervals) if boundaries is None else np.asarray(boundaries, float)
-        self.uniform = boundaries is None
+        self.boundaries = None if boundaries is None else np.asarray(boundaries, float)
+
+    @property
+    def uniform(self) -> bool:
+        return self.boundaries is None
 
     # ------------------------------------------------------------------ grid
     @property

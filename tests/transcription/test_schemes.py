@@ -38,7 +38,8 @@ def test_defects_equal_hand_formulas_on_three_nodes(boundaries):
     model = msd(m, k, c)
     f = lambda x, v, u: np.array([v, (u - k * x - c * v) / m])  # noqa: E731
     rng = np.random.default_rng(0)
-    hs = T * np.diff(boundaries if boundaries is not None else [0.0, 0.5, 1.0])
+    b = np.array(boundaries if boundaries is not None else [0.0, 0.5, 1.0])
+    hs = T * np.diff(b)
     for scheme in ("trapezoidal", "hermite_simpson"):
         pb = make_problem(model, [effort_goal(model)], T, {}, {}, 2, scheme)
         nlp = Transcription(pb, make_scheme(scheme), 2, boundaries=boundaries).build()
@@ -57,10 +58,8 @@ def test_defects_equal_hand_formulas_on_three_nodes(boundaries):
                 f0, fm, f1 = f(*x0, U[2 * i]), f(*xm, U[2 * i + 1]), f(*x1, U[2 * i + 2])
                 expected.append(np.concatenate([xm - (x0 + x1) / 2 - h / 8 * (f0 - f1),
                                                 x1 - x0 - h / 6 * (f0 + 4 * fm + f1)]))
-            times = np.array(nlp.time(T)).ravel()
-            assert np.allclose(times, T * np.array([0, boundaries[1] / 2 if boundaries else 0.25,
-                                                    *([boundaries[1]] if boundaries else [0.5]),
-                                                    (1 + (boundaries[1] if boundaries else 0.5)) / 2, 1.0]))
+            midpoints = (b[:-1] + b[1:]) / 2
+            assert np.allclose(np.array(nlp.time(T)).ravel(), T * np.array([b[0], midpoints[0], b[1], midpoints[1], b[2]]))
         expected = np.concatenate(expected)
         assert np.allclose(g[:len(expected)], expected, atol=1e-12), scheme
         assert len(g) == len(expected)
