@@ -8,6 +8,8 @@ Examples
 """
 from __future__ import annotations
 
+import ctypes
+import functools
 import hashlib
 import os
 import shutil
@@ -105,10 +107,44 @@ class SolverResult:
     p: np.ndarray | None = None
 
 
+@functools.cache
+def single_threaded_linear_algebra() -> bool:
+    """Run the BLAS under Ipopt's linear solver (CasADi's bundled OpenBLAS, used by MUMPS) on one
+    thread. Returns False where that library is not found (other CasADi builds), which is harmless.
+
+    Why: a multithreaded BLAS sums in an order that depends on the thread count, so Ipopt's
+    iterates, and on a problem with many local optima its answer, depended on the machine's
+    cores (the 15-interval squat jump: 205 iterations to 0.281 m on two threads, 133 to 0.249 m
+    on one; docs/performance.md). The KKT systems of sinew's NLPs are too small to gain from
+    threads (MUMPS factorizes the jump's 6116² KKT in 54 ms on two threads, 58 ms on one), and
+    the idle threads' spinning cost system time. The threads of ``solver.threads`` (CasADi's
+    map) are not affected."""
+    lib = casadi_openblas()
+    if lib is None:
+        return False
+    lib.openblas_set_num_threads(1)
+    return True
+
+
+def casadi_openblas() -> ctypes.CDLL | None:
+    """CasADi's bundled OpenBLAS as loaded by its MUMPS (the file named by the library's soname;
+    the wheel also ships identical copies under other names, which would be separate instances)."""
+    for name in ("libcasadi-tp-openblas.so.0", "libcasadi-tp-openblas.0.dylib"):
+        path = Path(ca.__file__).parent / name
+        try:
+            lib = ctypes.CDLL(str(path))
+            lib.openblas_set_num_threads  # noqa: B018 (exists?)
+            return lib
+        except (OSError, AttributeError):
+            continue
+    return None
+
+
 class Solver:
     """Builds the Ipopt solver for an NLP once; :meth:`solve` may be called many times."""
 
     def __init__(self, nlp: NLP, settings: IpoptSettings | None = None, progress: bool = False):
+        single_threaded_linear_algebra()
         self.nlp = nlp
         self.settings = settings or IpoptSettings()
         self.progress = ProgressPrinter(nlp) if progress else None

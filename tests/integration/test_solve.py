@@ -139,6 +139,35 @@ def test_compiled_nlp_solves_like_the_interpreted_one_and_is_cached(tmp_path, mo
     assert not [p for p in tmp_path.iterdir() if p.is_dir()]  # no temporary build directory left
 
 
+@pytest.mark.skipif(not Path("/proc/self/maps").exists(), reason="reads the Linux process memory map")
+def test_linear_solver_blas_runs_on_one_thread():
+    """Ipopt's MUMPS uses CasADi's bundled OpenBLAS; sinew sets it to one thread so that iterates
+    do not depend on the machine's core count. Checked in a fresh process started with two BLAS
+    threads: after building a solver and solving, the OpenBLAS instance that MUMPS loaded (the
+    one in the process's memory map) runs on one thread."""
+    import os
+    import subprocess
+    import sys
+
+    code = """
+import casadi as ca
+from ocp.solver import casadi_openblas
+blas = casadi_openblas()
+before = blas.openblas_get_num_threads()
+from ocp.problem.spec import load_problem_spec
+from ocp.run import Run
+run = Run.build(load_problem_spec(%r, {"mesh.intervals": 10, "solver.print_level": 0}), print_level=0)
+assert run.solve().success
+loaded = sorted({l.split()[-1] for l in open("/proc/self/maps") if "casadi-tp-openblas" in l})
+print(before, blas.openblas_get_num_threads(), loaded)
+""" % str(SWING)
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "2", "PYTHONPATH": str(ROOT)}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
+    before, after, loaded = out.strip().split(" ", 2)
+    assert (before, after) == ("2", "1")
+    assert loaded == repr([str(Path(__import__("casadi").__file__).parent / "libcasadi-tp-openblas.so.0")])
+
+
 def test_compile_without_a_c_compiler_is_an_input_error(tmp_path, monkeypatch):
     from ocp.errors import InputError
 
