@@ -1,7 +1,7 @@
 """Squat and countermovement jumps (problems/jump/*.yaml): wall time, iterations, NLP size and
-jump metrics from the problems' own automatic guesses at the shipped mesh; with --robustness
-also the squat jump from three other guesses and at a finer mesh (issue: heights within 1 cm
-or the local optima reported).
+jump metrics as `sinew solve` runs them (the squat jump from its own guess and its
+guess.starts); with --robustness also the squat jump from each of three other guesses alone
+and at a finer mesh (issue: heights within 1 cm or the local optima reported).
 
 With --refine: only the squat jump by mesh continuation (15, 30, 60 intervals, each solved from
 the previous mesh's solution at Ipopt's barrier parameter 1e-4, as mesh.refine_from does).
@@ -23,7 +23,6 @@ sys.path.insert(0, str(ROOT))
 PROBLEMS = ("squat_jump_2d", "countermovement_jump_2d")
 #: the squat jump from other guesses (--set overrides) and at a finer mesh
 VARIANTS = {
-    "default guess": {},
     "activations 0.3": {"guess.values": {"/muscle/.*/activation": 0.3, "/control/.*/excitation": 0.3}},
     "take-off guess 0.3 s": {"guess.final_time": 0.3},
     "take-off guess 0.6 s, knees to -20 deg": {"guess.final_time": 0.6, "guess.final": {
@@ -50,15 +49,18 @@ def solve(problem: str, overrides: dict, guess=None):
     t0 = time.perf_counter()
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml", overrides)
     if guess is None:
-        run, sol, stages = solve_continued(spec, print_level=0)
+        run, sol, report = solve_continued(spec, print_level=0)
     else:
         run = Run.build(replace(spec, mesh=replace(spec.mesh, refine_from=())), print_level=0)
-        sol, stages = run.solve(guess=guess, mu_init=REFINE_MU_INIT), []
+        sol, report = run.solve(guess=guess, mu_init=REFINE_MU_INIT), {}
+    stages, starts = report.get("continuation", []), report.get("starts", [])
     info = summary(run, sol, time.perf_counter() - t0)
     m = info["metrics"]
     return {"problem": problem, "overrides": overrides, "status": info["status"], "iterations": info["iterations"],
-            "total_iterations": info["iterations"] + sum(st["iterations"] for st in stages),
+            "total_iterations": info["iterations"] + sum(st["iterations"] for st in stages)
+                                + sum(st["iterations"] for st in starts if not st["chosen"]),
             "continuation": [(st["n_intervals"], st["iterations"], st["metrics"].get("jump_height_m")) for st in stages],
+            "starts": [(st["start"], st["iterations"], st["metrics"].get("jump_height_m"), st["chosen"]) for st in starts],
             "wall_time_s": info["wall_time_s"], "solve_time_s": info["solve_time_s"],
             "n_variables": info["n_variables"], "n_constraints": info["n_constraints"],
             "n_intervals": info["n_intervals"], "objective": info["objective"],
@@ -72,6 +74,9 @@ def _row(label: str, r: dict) -> str:
         return format(r[key], fmt) if r.get(key) is not None else "-"
     its = str(r["iterations"]) if not r["continuation"] else \
         " + ".join([f"{it} ({n})" for n, it, _ in r["continuation"]] + [f"{r['iterations']} ({r['n_intervals']})"])
+    if r["starts"]:  # every start's iterations and height, the chosen one in bold
+        its = "; ".join((f"**{it}: {h:.3f} m**" if chosen else f"{it}: {h:.3f} m") if h is not None else f"{it}: failed"
+                        for _, it, h, chosen in r["starts"]) + (f"; then {its}" if r["continuation"] else "")
     return (f"| {label} | {r['status']} | {its} | {r['wall_time_s']:.1f} | {r['solve_time_s']:.1f} | "
             f"{r['n_variables']} | {f('jump_height_m', '.3f')} | {f('takeoff_vertical_velocity_mps', '.2f')} | "
             f"{f('takeoff_time_s', '.3f')} | {f('peak_vertical_grf_bw', '.2f')} | "
@@ -89,9 +94,9 @@ def main() -> None:
     args = ap.parse_args()
     if args.refine:
         return refine(args)
-    runs = [(p, "default guess", {}) for p in PROBLEMS if args.only in (None, p)]
+    runs = [(p, "as shipped", {}) for p in PROBLEMS if args.only in (None, p)]
     if args.robustness:
-        runs += [("squat_jump_2d", label, o) for label, o in VARIANTS.items() if o]
+        runs += [("squat_jump_2d", label, {**o, "guess.starts": {}}) for label, o in VARIANTS.items() if o]  # one start each
     results = []
     print("| problem / variant | status | iterations | wall (s) | solve (s) | variables | jump height (m) | "
           "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
@@ -114,7 +119,7 @@ def refine(args) -> None:
           "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in REFINE:
-        r, sol = solve("squat_jump_2d", {"mesh.intervals": n, "mesh.refine_from": []}, guess)
+        r, sol = solve("squat_jump_2d", {"mesh.intervals": n, "mesh.refine_from": [], "guess.starts": {}}, guess)
         r["variant"] = "default guess" if guess is None else f"{results[-1]['n_intervals']}-interval solution"
         results.append(r)
         print(_row(f"{n} | {r['variant']}", r), flush=True)

@@ -174,9 +174,10 @@ def _cmd_solve_phased(args, spec, t0) -> int:
 
 
 def _solve_continued(args, spec, tmp):
-    """The solve of `sinew solve`: from --guess if given, else from the problem's guess through
-    the coarser meshes of mesh.refine_from (if any). Returns (run, solution, one summary per
-    coarse mesh); a failed coarse solve is returned as the result."""
+    """The solve of `sinew solve`: from --guess if given, else from the problem's guess (and
+    guess.starts) through the coarser meshes of mesh.refine_from (if any). Returns (run,
+    solution, report for summary.json, see ocp.run.solve_continued); a failed coarse solve is
+    returned as the result."""
     from .run import Run, solve_continued
 
     meshes = [] if args.guess else [*spec.mesh.refine_from, spec.mesh.intervals]  # the continuation's
@@ -186,15 +187,20 @@ def _solve_continued(args, spec, tmp):
         step = f" (mesh {meshes.index(n) + 1} of {len(meshes)}, {n} intervals)" if len(meshes) > 1 else ""
         print(f"solving {spec.name}{step}: {run.nlp.summary()}", flush=True)
 
+    def start(k, n, name):
+        print(f"start {k + 1} of {n}: {name}", flush=True)
+
     if not args.guess:
         return solve_continued(spec, log_dir=tmp, output_file=str(tmp / "ipopt.log"), print_level=0,
-                               progress=not args.quiet, on_build=announce)
+                               progress=not args.quiet, on_build=announce, on_start=start)
     if spec.mesh.refine_from:
         print(f"--guess given: mesh.refine_from {list(spec.mesh.refine_from)} skipped", flush=True)
+    if spec.guess.get("starts"):
+        print(f"--guess given: guess.starts {list(spec.guess['starts'])} skipped", flush=True)
     run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
     guess, warm = _guess(run, args.guess)
     announce(run)
-    return run, run.solve(guess=guess, warm=warm), []
+    return run, run.solve(guess=guess, warm=warm), {}
 
 
 def _cmd_solve(args) -> int:
@@ -210,10 +216,11 @@ def _cmd_solve(args) -> int:
         return _cmd_solve_phased(args, spec, t0)
     tmp, final = new_run_dir(args.out, spec.name)
     try:
-        run, sol, stages = _solve_continued(args, spec, tmp)
-        info = summary(run, sol, time.perf_counter() - t0)
-        if stages:
-            info["continuation"] = stages
+        run, sol, report = _solve_continued(args, spec, tmp)
+        info = {**summary(run, sol, time.perf_counter() - t0), **report}
+        for entry in report.get("starts", []):
+            print(f"  start '{entry['start']}': {entry['status']} after {entry['iterations']} iterations, objective "
+                  f"{entry['objective']:.6g}{' (chosen)' if entry['chosen'] else ''}")
         out = write_run(tmp, final, run, sol, info)
     except BaseException:
         discard(tmp)

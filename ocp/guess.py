@@ -18,10 +18,11 @@ def _mid(lo: float, hi: float) -> float:
     return 0.0
 
 
-def from_bounds(problem, nlp, linear: bool = False) -> Trajectory:
+def from_bounds(problem, nlp, linear: bool = False, settings: dict | None = None) -> Trajectory:
     """Midpoints of the bounds (or the model's own default guess for a variable, e.g. low muscle
     activations); with ``linear``, states go linearly from their initial to their final value
-    (midpoints of those bounds) where both are given."""
+    (midpoints of those bounds) where both are given. `settings`: the ``guess:`` mapping to
+    apply (default the problem's; a ``guess.starts`` entry gives another)."""
     lay, infos = nlp.layout, problem.infos
     s = nlp.extras["fractions"]
     tf = _mid(*problem.spec.final_time)
@@ -43,7 +44,7 @@ def from_bounds(problem, nlp, linear: bool = False) -> Trajectory:
     X = rows(lay.state_names, lay.n_points, True)
     U = rows(lay.control_names, lay.n_points, False)
     Z = rows(lay.algebraic_names, lay.n_points, False)
-    g = problem.spec.guess
+    g = problem.spec.guess if settings is None else settings
     tf = g.get("final_time", tf)
     time = problem.spec.initial_time + (tf - problem.spec.initial_time) * s
     for pattern, value in g.get("final", {}).items():  # guess-only end values (linear from the initial value)

@@ -44,9 +44,11 @@ class Run:
         nlp = problem.transcribe()
         return cls(problem, nlp, Solver(nlp, ipopt_settings(spec.solver, output_file, print_level), progress=progress))
 
-    def default_guess(self) -> Trajectory:
-        kind = self.problem.spec.guess.get("type", "linear")
-        return guesses.from_bounds(self.problem, self.nlp, linear=(kind == "linear"))
+    def default_guess(self, settings: dict | None = None) -> Trajectory:
+        """The problem's automatic guess, or the one `settings` (a ``guess:`` mapping) describes."""
+        settings = self.problem.spec.guess if settings is None else settings
+        return guesses.from_bounds(self.problem, self.nlp, linear=settings.get("type", "linear") == "linear",
+                                   settings=settings)
 
     def parameter_vector(self, values: dict[str, float] | None = None) -> np.ndarray:
         """NLP parameter values: the problem's, with `values` {name: value} overriding."""
@@ -102,30 +104,84 @@ class Run:
 
 def solve_continued(spec: ProblemSpec, log_dir: str | Path | None = None, output_file: str | None = None,
                     print_level: int | None = None, progress: bool = False,
-                    on_build: Callable[[Run], None] | None = None) -> tuple[Run, Solution, list[dict]]:
-    """Build and solve `spec` from its own guess; with ``mesh.refine_from`` (mesh continuation)
-    first on each coarser mesh in turn, each next mesh (and finally `spec`'s own) from the
-    previous mesh's solution with :data:`REFINE_MU_INIT`. Coarse meshes write Ipopt's log to
-    ``log_dir/ipopt_<n>_intervals.log``. Returns (run, solution, one :func:`stage_summary` per
-    coarse mesh); a failed coarse solve is returned as the result. `on_build(run)` is called
-    after each mesh's NLP is built, before it is solved."""
-    def build_and_solve(mesh_spec, log, guess):
+                    on_build: Callable[[Run], None] | None = None,
+                    on_start: Callable[[int, int, str], None] | None = None) -> tuple[Run, Solution, dict]:
+    """Build and solve `spec` from its own guess, as ``sinew solve`` does.
+
+    - ``mesh.refine_from`` (mesh continuation): first on each coarser mesh in turn, each next
+      mesh (and finally `spec`'s own) from the previous mesh's solution with
+      :data:`REFINE_MU_INIT`. Coarse meshes write Ipopt's log to
+      ``log_dir/ipopt_<n>_intervals.log``; a failed coarse solve is returned as the result.
+    - ``guess.starts`` (several guesses): the first mesh is solved from each, see
+      :func:`solve_starts`.
+
+    Returns (run, solution, report); the report holds what summary.json adds: ``continuation``
+    (one :func:`stage_summary` per coarse mesh) and ``starts``, each only when used.
+    `on_build(run)` is called after each mesh's NLP is built, `on_start(k, n, name)` before
+    start k of n."""
+    report: dict = {}
+
+    def solve(mesh_spec, log, guess):
         run = Run.build(mesh_spec, output_file=log, print_level=print_level, progress=progress)
         if on_build is not None:
             on_build(run)
-        return run, run.solve(guess=guess, mu_init=None if guess is None else REFINE_MU_INIT)
+        if guess is not None:
+            return run, run.solve(guess=guess, mu_init=REFINE_MU_INIT)
+        if spec.guess.get("starts"):
+            sol, report["starts"] = solve_starts(run, spec.guess["starts"], on_start)
+            return run, sol
+        return run, run.solve()
 
     stages, guess = [], None
     for n in spec.mesh.refine_from:
         coarse = replace(spec, mesh=replace(spec.mesh, intervals=n, refine_from=()))
         log = str(Path(log_dir) / f"ipopt_{n}_intervals.log") if log_dir is not None else None
-        run, sol = build_and_solve(coarse, log, guess)
+        run, sol = solve(coarse, log, guess)
         stages.append(stage_summary(run, sol))
         if not sol.success:
-            return run, sol, stages
+            return run, sol, {**report, "continuation": stages}
         guess = sol
-    run, sol = build_and_solve(spec, output_file, guess)
-    return run, sol, stages
+    run, sol = solve(spec, output_file, guess)
+    return run, sol, {**report, **({"continuation": stages} if stages else {})}
+
+
+#: the name of the problem's own guess among ``guess.starts`` in summary.json
+OWN_GUESS = "problem guess"
+
+
+def solve_starts(run: Run, starts: dict[str, dict], on_start: Callable[[int, int, str], None] | None = None
+                 ) -> tuple[Solution, list[dict]]:
+    """Solve the built NLP from the problem's own guess and from each ``guess.starts`` guess
+    (complete ``guess:`` mappings by name). The answer is the converged solution with the lowest
+    objective (the first of equal ones); with none converged, the own guess's failed result.
+
+    For a problem with local optima (the jumps, docs/jump.md) this is a multi-start: each start
+    is reported, in summary.json ``starts``, with its :func:`stage_summary` and ``chosen`` on
+    the answer. With an Ipopt log file, each start's log is kept as ``<log>_start_<k>.log``
+    (k = 0 for the own guess) and the log file holds the chosen start's."""
+    import shutil
+
+    named = {OWN_GUESS: None, **starts}
+    log = run.solver.settings.output_file
+    sols, entries = [], []
+    for k, (name, settings) in enumerate(named.items()):
+        if on_start is not None:
+            on_start(k, len(named), name)
+        sol = run.solve(guess=run.default_guess(settings))
+        entry = {"start": name, **stage_summary(run, sol)}
+        if log and Path(log).exists():
+            kept = Path(log).with_name(f"{Path(log).stem}_start_{k}.log")
+            shutil.copyfile(log, kept)
+            entry["ipopt_log"] = kept.name
+        sols.append(sol)
+        entries.append(entry)
+    ok = [k for k, s in enumerate(sols) if s.success]
+    best = min(ok, key=lambda k: sols[k].objective) if ok else 0
+    for k, entry in enumerate(entries):
+        entry["chosen"] = k == best
+    if log and "ipopt_log" in entries[best]:
+        shutil.copyfile(Path(log).with_name(entries[best]["ipopt_log"]), log)
+    return sols[best], entries
 
 
 def stage_summary(run: Run, sol: Solution) -> dict:

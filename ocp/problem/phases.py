@@ -110,6 +110,8 @@ def parse_phased(data: Mapping, file: str) -> PhasedSpec:
         if spec.mesh.refine_from:
             r.fail(f"{key}.mesh.refine_from", "mesh continuation is not available for phased problems "
                                               "(solve a coarse run and pass it with --guess)")
+        if spec.guess.get("starts"):
+            r.fail(f"{key}.guess.starts", "multiple starts are not available for phased problems")
         if relative:
             for g in spec.goals:
                 if g.type in TIMED_GOALS:

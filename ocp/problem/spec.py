@@ -393,29 +393,57 @@ def _references(r: Reader, data: Any, file: str) -> dict[str, str]:
     return out
 
 
-def _guess(r: Reader, data: Any) -> dict:
-    """The ``guess:`` mapping, validated (docs/problem_yaml.md, "Guesses")."""
-    g = dict(r.mapping(data, "guess", ("type", "from", "final_time", "final", "values", "speeds", "ground_contact")))
+#: guess keys a ``guess.starts`` entry may set (mappings among them merge into the base guess's)
+START_KEYS = ("final_time", "final", "values", "speeds", "ground_contact")
+
+
+def _guess(r: Reader, data: Any, at: str = "guess", keys: tuple[str, ...] | None = None) -> dict:
+    """The ``guess:`` mapping, validated (docs/problem_yaml.md, "Guesses"); `at`: its key in the
+    file (a ``guess.starts`` entry is validated as ``guess.starts.<name>``)."""
+    keys = keys or ("type", "from", "final_time", "final", "values", "speeds", "ground_contact", "starts")
+    g = dict(r.mapping(data, at, keys))
     if g.get("type", "linear") not in ("bounds", "linear", "run"):
-        r.fail("guess.type", f"expected bounds, linear or run, got {describe(g.get('type'))}")
+        r.fail(f"{at}.type", f"expected bounds, linear or run, got {describe(g.get('type'))}")
     if "final_time" in g:
-        g["final_time"] = r.number(g["final_time"], "guess.final_time", "s", positive=True)
+        g["final_time"] = r.number(g["final_time"], f"{at}.final_time", "s", positive=True)
     for key in ("final", "values"):  # {variable name or regex: value}
         if key in g:
             if not isinstance(g[key], Mapping):
-                r.fail(f"guess.{key}", f"expected a mapping of variable names or regexes to values, "
-                                       f"got {describe(g[key])}")
-            g[key] = {str(k): r.number(v, f"guess.{key}.{k}", "SI units") for k, v in g[key].items()}
+                r.fail(f"{at}.{key}", f"expected a mapping of variable names or regexes to values, "
+                                      f"got {describe(g[key])}")
+            g[key] = {str(k): r.number(v, f"{at}.{key}.{k}", "SI units") for k, v in g[key].items()}
     if g.get("speeds", "given") not in ("given", "from_coordinates"):
-        r.fail("guess.speeds", f"expected given or from_coordinates, got {describe(g.get('speeds'))}")
+        r.fail(f"{at}.speeds", f"expected given or from_coordinates, got {describe(g.get('speeds'))}")
     if "ground_contact" in g:
-        gc = dict(r.mapping(g["ground_contact"], "guess.ground_contact", ("vertical", "horizontal", "anchor",
+        gc = dict(r.mapping(g["ground_contact"], f"{at}.ground_contact", ("vertical", "horizontal", "anchor",
                                                                           "penetration"), required=("vertical",)))
-        gc["penetration"] = r.number(gc.get("penetration", 0.005), "guess.ground_contact.penetration", "m")
+        gc["penetration"] = r.number(gc.get("penetration", 0.005), f"{at}.ground_contact.penetration", "m")
         if ("horizontal" in gc) != ("anchor" in gc):
-            r.fail("guess.ground_contact", "give both horizontal (a coordinate) and anchor (a frame) or neither")
+            r.fail(f"{at}.ground_contact", "give both horizontal (a coordinate) and anchor (a frame) or neither")
         g["ground_contact"] = gc
+    if "starts" in g:
+        g["starts"] = _starts(r, g)
     return g
+
+
+def _starts(r: Reader, g: dict) -> dict[str, dict]:
+    """``guess.starts``: {name: changes to the guess}, each returned as the complete guess it
+    gives (the base guess with those keys replaced, the mappings among them merged)."""
+    starts = g["starts"]
+    if starts is None:
+        return {}
+    if not isinstance(starts, Mapping):
+        r.fail("guess.starts", f"expected a mapping of start names to guess changes ({', '.join(START_KEYS)}), "
+                               f"got {describe(starts)}")
+    base = {k: v for k, v in g.items() if k != "starts"}
+    out = {}
+    for name, change in starts.items():
+        at = f"guess.starts.{name}"
+        change = dict(r.mapping(change if change is not None else {}, at, START_KEYS))
+        merged = {**base, **{k: {**base[k], **v} if isinstance(v, Mapping) and isinstance(base.get(k), Mapping) else v
+                             for k, v in change.items()}}
+        out[str(name)] = _guess(r, merged, at, keys=(*START_KEYS, "type", "from"))
+    return out
 
 
 def _interval(r: Reader, value: Any, key: str, unit: str) -> tuple[float, float]:

@@ -10,8 +10,9 @@
 #   down (no countermovement: that is the other problem, countermovement_jump_2d.yaml). The forefoot spheres
 #   stay on the ground until then (no hopping inside the push-off). Left and right excitations
 #   are equal. The guess is built automatically: a linear extension from the squat towards an
-#   upright, plantar-flexed take-off pose with the feet kept on the ground (see guess:). It is
-#   solved on 15 mesh intervals first, and that optimum refined on 30 (mesh.refine_from).
+#   upright, plantar-flexed take-off pose with the feet kept on the ground (see guess:). The
+#   problem has many local optima, so it is also solved from two other guesses (guess.starts)
+#   and the highest jump is the answer; summary.json lists all three (docs/jump.md).
 # States: /q/* and /qdot/* of the 10 coordinates (rad, m; rad/s, m/s),
 #   /muscle/<m>/activation (-) and /muscle/<m>/tendon_force (normalized, -) of the 18 muscles.
 # Controls: /control/<m>/excitation (-), /control/<m>/tendon_force_derivative (1/s),
@@ -24,7 +25,7 @@ dynamics:
   actuators:
     lumbar: {optimal_force: 150.0, bounds: [-1, 1]}   # N m; replaces the model's lumbarAct (force 1, control +-150)
 time: {final: [0.2, 0.8]}   # s
-mesh: {intervals: 30, scheme: hermite_simpson, refine_from: [15]}   # 15 -> 30: the same optimum (docs/jump.md)
+mesh: {intervals: 30, scheme: hermite_simpson}   # 12-15 ms intervals (docs/jump.md, "Mesh refinement")
 variables:
   /q/pelvis_tilt: {bounds: [-1.2, 0.5], initial: [-0.55, -0.3]}
   /q/pelvis_tx: {bounds: [-0.5, 0.5]}
@@ -63,3 +64,6 @@ guess:
   values: {"/muscle/.*/activation": 0.1, "/control/.*/excitation": 0.1}
   ground_contact: {vertical: /q/pelvis_ty, horizontal: /q/pelvis_tx, anchor: contactFront_r, penetration: 0.009}
   speeds: from_coordinates
+  starts:   # the problem has many local optima: also solve from these guesses, keep the highest jump (docs/jump.md)
+    activations 0.3: {values: {"/muscle/.*/activation": 0.3, "/control/.*/excitation": 0.3}}
+    late take-off, knees to -20 deg: {final_time: 0.6, final: {"/q/knee_angle_.*": -0.35}}

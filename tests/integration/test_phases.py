@@ -113,6 +113,8 @@ def test_continuity_exclude_unlinks_a_state(tmp_path):
     ({"phases": []}, "phases", "mapping of phase name"),
     ({"phases": {"a": {"duration": 1.0, "mesh": {"intervals": 8, "refine_from": [4]}}}}, "phases.a.mesh.refine_from",
      "not available for phased problems"),
+    ({"phases": {"a": {"duration": 1.0, "guess": {"starts": {"b": {"final_time": 0.5}}}}}}, "phases.a.guess.starts",
+     "not available for phased problems"),
     ({"continuity": {"exclude": ["("]}}, "continuity.exclude", "invalid regex"),
     ({"time": {"final": 1.0}}, "time.final", "unknown key 'final'"),
     ({"phases": {"a": {"duration": [0.1, 1.0]},

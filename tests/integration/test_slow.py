@@ -43,20 +43,25 @@ def test_arm_reach_with_exact_wrapping_paths():
 
 @pytest.mark.parametrize("problem", ["squat_jump_2d", "countermovement_jump_2d"])
 def test_full_size_jumps(problem):
-    """The shipped jumps as `sinew solve` runs them, from their automatic guesses: the squat jump
-    on 15 intervals, refined on its shipped 30 (mesh.refine_from), the countermovement jump on 30.
-    The refined squat jump keeps the 15-interval optimum (measured 0.2806 m, then 0.2805 m,
-    take-off 2.02 m/s); the countermovement jump (rigid tendons) reaches 0.26 m, 1.83 m/s."""
+    """The shipped jumps as `sinew solve` runs them, from their automatic guesses, on 30
+    intervals: the squat jump from its own guess and its two guess.starts, keeping the lowest
+    objective (measured heights 0.208, 0.273 and 0.248 m, so 0.273 m, take-off 2.16 m/s); the countermovement jump
+    (rigid tendons) from its own guess (0.262 m, 1.85 m/s)."""
     from ocp.run import solve_continued, summary
 
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")
-    run, sol, stages = solve_continued(spec, print_level=0)
+    run, sol, report = solve_continued(spec, print_level=0)
     assert sol.success, sol.status
     assert run.nlp.extras["n_intervals"] == 30
     m = summary(run, sol, 0.0)["metrics"]
     assert m["jump_height_m"] > 0.15
     assert m["takeoff_vertical_velocity_mps"] > 1.2
-    for stage in stages:  # mesh continuation: the finer mesh refines the coarse optimum
+    starts = report.get("starts", [])
+    if problem == "squat_jump_2d":
+        assert len(starts) == 3 and all(st["status"] == "success" for st in starts)
+        (best,) = [st for st in starts if st["chosen"]]
+        assert best["objective"] == min(st["objective"] for st in starts) == sol.objective
+    for stage in report.get("continuation", []):  # mesh continuation: the finer mesh refines the coarse optimum
         assert stage["status"] == "success"
         assert abs(m["jump_height_m"] - stage["metrics"]["jump_height_m"]) < 0.01
 

@@ -207,3 +207,57 @@ def test_mesh_continuation_refines_the_coarse_optimum(tmp_path):
     assert (run / "ipopt_10_intervals.log").is_file() and (run / "ipopt_20_intervals.log").is_file()
     assert info["objective"] == pytest.approx(direct.objective, rel=1e-6)
     assert info["iterations"] < direct.iterations
+
+
+def test_multiple_starts_keep_the_lowest_objective(tmp_path):
+    """guess.starts: a pendulum from 0.6 rad up to the top (either way round, fixed time, effort
+    only) has two local optima, the short way (objective 0.0591) and the long way (0.0683). From
+    its own guess (towards +3.1 rad), from "other way" (towards -3.1 rad) and from a wild guess
+    that needs more than the 21 iterations allowed (23): summary.json lists every start with its
+    status, iterations, objective and Ipopt log; the answer is the converged start with the
+    lowest objective, equal to the NLP solved from that guess alone, and ipopt.log is that
+    start's log. A start changes the base guess: mappings merge, other keys replace."""
+    import json
+    import subprocess
+    import sys
+
+    import yaml
+
+    data = {"name": "two_ways", "model": str(ROOT / "models/pendulum/model.yaml"),
+            "dynamics": {"mode": "implicit", "actuators": {"theta": {"optimal_force": 10.0, "bounds": [-1.0, 1.0]}}},
+            "time": {"initial": 0.0, "final": 2.0}, "mesh": {"intervals": 20},
+            "variables": {"/q/theta": {"bounds": [-4.0, 4.0], "initial": 0.6, "final": [-3.5, 3.5]},
+                          "/qdot/theta": {"bounds": [-20.0, 20.0], "initial": 0.0, "final": 0.0}},
+            "constraints": {"top": {"type": "endpoint", "output": "com_position[1]", "at": "final",
+                                    "bounds": [0.499, 1.0]}},
+            "goals": {"effort": {"type": "effort", "weight": 1.0}},
+            "solver": {"tolerance": 1e-8, "max_iterations": 21},
+            "guess": {"type": "linear", "final": {"/q/theta": 3.1}, "values": {"/control/theta": 0.0},
+                      "starts": {"other way": {"final": {"/q/theta": -3.1}},
+                                 "wild": {"values": {"/qdot/theta": -19.0, "/control/theta": -1.0},
+                                          "final": {"/q/theta": 9.0}}}}}
+    path = tmp_path / "two_ways.yaml"
+    path.write_text(yaml.safe_dump(data))
+    spec = load_problem_spec(path)
+    assert spec.guess["starts"]["other way"]["values"] == {"/control/theta": 0.0}  # merged from the base
+    assert spec.guess["starts"]["wild"]["values"]["/control/theta"] == -1.0
+    out = tmp_path / "results"
+    r = subprocess.run([sys.executable, "-m", "ocp", "solve", path, "--out", out, "--quiet"], capture_output=True,
+                       text=True, check=False, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert "start 3 of 3: wild" in r.stdout
+    (run,) = (out / "two_ways").iterdir()
+    info = json.loads((run / "summary.json").read_text())
+    starts = {s["start"]: s for s in info["starts"]}
+    assert list(starts) == ["problem guess", "other way", "wild"]
+    assert [s["status"] for s in starts.values()] == ["success", "success", "failed"]
+    assert starts["problem guess"]["objective"] == pytest.approx(0.0591448, rel=1e-5)
+    assert starts["other way"]["objective"] == pytest.approx(0.0683037, rel=1e-5)
+    assert [s["chosen"] for s in starts.values()] == [True, False, False]
+    assert info["objective"] == starts["problem guess"]["objective"]
+    for k, s in enumerate(starts.values()):
+        assert s["ipopt_log"] == f"ipopt_start_{k}.log" and (run / s["ipopt_log"]).is_file()
+    assert (run / "ipopt.log").read_text() == (run / "ipopt_start_0.log").read_text()
+    alone = Run.build(spec, print_level=0)
+    sol = alone.solve(guess=alone.default_guess(spec.guess["starts"]["other way"]))
+    assert sol.objective == pytest.approx(starts["other way"]["objective"], rel=1e-9)
