@@ -23,6 +23,7 @@ sys.path.insert(0, str(ROOT))
 PROBLEMS = ("squat_jump_2d", "countermovement_jump_2d")
 #: the squat jump from other guesses (--set overrides) and at a finer mesh
 VARIANTS = {
+    "own guess alone": {},  # the measure: the default guess at the shipped mesh, one start
     "activations 0.3": {"guess.values": {"/muscle/.*/activation": 0.3, "/control/.*/excitation": 0.3}},
     "take-off guess 0.3 s": {"guess.final_time": 0.3},
     "take-off guess 0.6 s, knees to -20 deg": {"guess.final_time": 0.6, "guess.final": {
@@ -96,7 +97,7 @@ def main() -> None:
         return refine(args)
     runs = [(p, "as shipped", {}) for p in PROBLEMS if args.only in (None, p)]
     if args.robustness:
-        runs += [("squat_jump_2d", label, {**o, "guess.starts": {}}) for label, o in VARIANTS.items() if o]  # one start each
+        runs += [("squat_jump_2d", label, {**o, "guess.starts": {}}) for label, o in VARIANTS.items()]  # one start each
     results = []
     print("| problem / variant | status | iterations | wall (s) | solve (s) | variables | jump height (m) | "
           "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
