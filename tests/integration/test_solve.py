@@ -261,3 +261,32 @@ def test_multiple_starts_keep_the_lowest_objective(tmp_path):
     alone = Run.build(spec, print_level=0)
     sol = alone.solve(guess=alone.default_guess(spec.guess["starts"]["other way"]))
     assert sol.objective == pytest.approx(starts["other way"]["objective"], rel=1e-9)
+
+
+def test_multiple_starts_none_converged_is_a_failure(tmp_path):
+    """guess.starts where no start converges (2 iterations allowed): the run is written as a
+    failure (exit code 1, status failed), every start is listed as failed, and the own guess's
+    result is the one written."""
+    import json
+    import subprocess
+    import sys
+
+    import yaml
+
+    data = yaml.safe_load(SWING.read_text())
+    data.update({"time": {"final": 1.2}, "goals": {"effort": {"type": "effort", "weight": 1.0}},
+                 "mesh": {"intervals": 10}, "solver": {"max_iterations": 2},
+                 "guess": {"type": "linear", "starts": {"slow": {"values": {"/control/.*": 0.5}}}}})
+    path = tmp_path / "swing.yaml"
+    path.write_text(yaml.safe_dump(data))
+    out = tmp_path / "results"
+    r = subprocess.run([sys.executable, "-m", "ocp", "solve", path, "--out", out, "--quiet"], capture_output=True,
+                       text=True, check=False, cwd=ROOT)
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "FAILED" in r.stdout
+    (run,) = (out / data["name"]).iterdir()
+    info = json.loads((run / "summary.json").read_text())
+    assert info["status"] == "failed"
+    assert [(s["start"], s["status"], s["chosen"]) for s in info["starts"]] == [
+        ("problem guess", "failed", True), ("slow", "failed", False)]
+    assert info["objective"] == info["starts"][0]["objective"]
