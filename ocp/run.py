@@ -1,6 +1,7 @@
 """Solve a problem end to end: spec → problem → NLP → Ipopt → Solution."""
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -159,8 +160,6 @@ def solve_starts(run: Run, starts: dict[str, dict], on_start: Callable[[int, int
     is reported, in summary.json ``starts``, with its :func:`stage_summary` and ``chosen`` on
     the answer. With an Ipopt log file, each start's log is kept as ``<log>_start_<k>.log``
     (k = 0 for the own guess) and the log file holds the chosen start's."""
-    import shutil
-
     named = {OWN_GUESS: None, **starts}
     log = run.solver.settings.output_file
     sols, entries = [], []
