@@ -51,6 +51,10 @@ class IpoptSettings:
         Ipopt print level for the console (0 silences it).
     expand : bool
         Expand the MX graph to SX before solving (faster evaluation, more memory).
+    derivatives : str
+        ``whole`` (CasADi differentiates the whole NLP, expanded or not per `expand`) or
+        ``per_point`` (each grid point's Functions differentiated once and assembled,
+        :mod:`ocp.derivatives`: builds in a fraction of the time, evaluates like ``expand``).
     compile : bool
         Generate C code for the NLP and its derivatives (CasADi code generation of the
         unexpanded graph), compile it with the system C compiler (``$CC``, else ``cc``) and
@@ -69,6 +73,7 @@ class IpoptSettings:
     hessian: str = "exact"
     print_level: int = 5
     expand: bool = True
+    derivatives: str = "whole"
     compile: bool = False
     output_file: str | None = None
 
@@ -161,6 +166,11 @@ class Solver:
                 opts["iteration_callback"] = self.progress
             if self.settings.compile:
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", str(compiled_nlp(self.nlp, self.settings)), opts)
+            elif self.settings.derivatives == "per_point":
+                from .derivatives import per_point_derivatives
+
+                derivs = per_point_derivatives(self.nlp, self.nlp.extras.get("threads", 1))
+                self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(), {**opts, **derivs, "expand": False})
             else:
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(), {**opts, "expand": self.settings.expand})
             self.init_time_s += time.perf_counter() - t

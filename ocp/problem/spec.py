@@ -163,6 +163,7 @@ class SolverSpec:
     expand: bool = True  # expand the NLP graph to SX (slower to build, faster per iteration)
     threads: int = 1     # threads evaluating the per-point Functions over the grid (expand: false)
     compile: bool = False  # compile the NLP's functions to C once (cached), see ocp.solver.IpoptSettings
+    derivatives: str = "whole"  # whole | per_point (ocp.derivatives)
 
 
 @dataclass(frozen=True)
@@ -539,7 +540,8 @@ def _density(r: Reader, data: Any) -> tuple[tuple[float, float], ...]:
 
 def _solver(r: Reader, data: Any) -> SolverSpec:
     d = r.mapping(data, "solver", ("tolerance", "constraint_tolerance", "max_iterations", "max_wall_time",
-                                   "linear_solver", "hessian", "print_level", "expand", "threads", "compile"))
+                                   "linear_solver", "hessian", "print_level", "expand", "threads", "compile",
+                                   "derivatives"))
     base = SolverSpec()
     kw: dict[str, Any] = {}
     for k in ("tolerance", "constraint_tolerance", "max_wall_time"):
@@ -557,6 +559,10 @@ def _solver(r: Reader, data: Any) -> SolverSpec:
     for k in ("expand", "compile"):
         if k in d:
             kw[k] = r.boolean(d[k], f"solver.{k}")
+    if "derivatives" in d:
+        if d["derivatives"] not in ("whole", "per_point"):
+            r.fail("solver.derivatives", f"expected whole or per_point, got {describe(d['derivatives'])}")
+        kw["derivatives"] = d["derivatives"]
     if "linear_solver" in d:
         kw["linear_solver"] = r.name(d["linear_solver"], "solver.linear_solver")
     return SolverSpec(**{**base.__dict__, **kw})

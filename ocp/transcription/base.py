@@ -12,7 +12,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from ..nlp import NLP, VarLayout
+from ..nlp import NLP, GridCall, VarLayout
 from .schemes import Scheme
 
 
@@ -149,7 +149,15 @@ class Transcription:
 
         # dynamics over the grid
         Pm = ca.repmat(P, 1, npts)
-        F = model.dynamics.map(npts, "thread", self.n_threads)(X, Z, U, Pm)
+        grid_calls = []  # every per-point Function mapped over the grid (ocp.derivatives)
+
+        def on_grid(fn, *extra):
+            """`fn` at every grid point: (n_out × n_points), recorded in ``extras["grid_calls"]``."""
+            out = fn.map(npts, "thread", self.n_threads)(X, Z, U, Pm, *extra)
+            grid_calls.append(GridCall(fn, (X, Z, U, Pm), extra, out))
+            return out
+
+        F = on_grid(model.dynamics)
         m, N = sch.points_per_interval, self.n_intervals
         # interval lengths (s): a number, or a row over the intervals on a non-uniform mesh
         h = duration / N if self.uniform else ca.repmat(duration * ca.DM(np.diff(self.boundaries)).T, F.shape[0], 1)
@@ -169,18 +177,18 @@ class Transcription:
                                                       f"'{model.state_names[r % nx]}' @ interval {r // (nx * m)}")
         first = 0 if sch.initial_point_controls else 1
         if model.residual.numel_out(0):
-            R = model.residual.map(npts, "thread", self.n_threads)(X, Z, U, Pm)[:, first:]
+            R = on_grid(model.residual)[:, first:]
             nr = R.shape[0]
             add(R, 0.0, 0.0, lambda r, nr=nr: f"{file}: dynamics residual {r % nr} @ point {r // nr + first}")
         for label, fn, lo, hi in getattr(model, "path_constraints", []):
-            V = fn.map(npts, "thread", self.n_threads)(X, Z, U, Pm)[:, first:]
+            V = on_grid(fn)[:, first:]
             nv = V.shape[0]
             add(V, lo, hi, lambda r, label=label, nv=nv: f"{file}: {label} @ point {r // nv + first}")
         for label, fn, lo, hi in getattr(model, "initial_constraints", []):
             add(fn(X[:, 0], Z[:, 0], U[:, 0], P), lo, hi, lambda r, label=label: f"{file}: {label} @ point 0")
         for c in pb.constraints:
             if c.at == "path":
-                V = c.output.map(npts, "thread", self.n_threads)(X, Z, U, Pm)[:, first:]
+                V = on_grid(c.output)[:, first:]
                 nv = V.shape[0]
                 add(V, c.bounds[0], c.bounds[1], lambda r, c=c, nv=nv: f"{c.where} @ point {r // nv + first}")
             else:
@@ -197,10 +205,10 @@ class Transcription:
         for goal in pb.goals:
             value = 0
             if goal.integrand is not None:
-                args = [X, Z, U, Pm]
+                extra = []
                 if goal.reference is not None:  # fixed final time: grid times are numbers
-                    args.append(ca.DM(goal.reference(t0 + (spec.final_time[0] - t0) * self.grid_fractions())))
-                G = goal.integrand.map(npts, "thread", self.n_threads)(*args)
+                    extra.append(ca.DM(goal.reference(t0 + (spec.final_time[0] - t0) * self.grid_fractions())))
+                G = on_grid(goal.integrand, *extra)
                 value = value + duration * ca.mtimes(G, quad)
             if goal.endpoint is not None:
                 value = value + goal.endpoint(at_point(0), at_point(npts - 1), t0, tf)
@@ -224,4 +232,5 @@ class Transcription:
                    layout=layout, g_labels=tuple(labels), time=times, objective_terms=obj_terms,
                    goal_names=tuple(n for n, _ in terms), build_time_s=time.perf_counter() - t_start,
                    extras={"scheme": sch.name, "n_intervals": N, "quadrature": self.quadrature_weights(),
-                           "fractions": self.grid_fractions()})
+                           "fractions": self.grid_fractions(), "grid_calls": tuple(grid_calls),
+                           "threads": self.n_threads})

@@ -115,6 +115,7 @@ def test_continuity_exclude_unlinks_a_state(tmp_path):
      "not available for phased problems"),
     ({"phases": {"a": {"duration": 1.0, "guess": {"starts": {"b": {"final_time": 0.5}}}}}}, "phases.a.guess.starts",
      "not available for phased problems"),
+    ({"solver": {"derivatives": "per_point"}}, "solver.derivatives", "not available for phased problems"),
     ({"continuity": {"exclude": ["("]}}, "continuity.exclude", "invalid regex"),
     ({"time": {"final": 1.0}}, "time.final", "unknown key 'final'"),
     ({"phases": {"a": {"duration": [0.1, 1.0]},

@@ -64,6 +64,7 @@ def write(tmp_path, **changes):
      "did you mean 'com_position'"),
     ({"solver": {"tolerence": 1e-3}}, "solver.tolerence", "did you mean 'tolerance'"),
     ({"solver": {"compile": "yes"}}, "solver.compile", "true or false"),
+    ({"solver": {"derivatives": "exact"}}, "solver.derivatives", "whole or per_point"),
     ({"mesh": {"intervals": 10, "degree": 12}}, "mesh.degree", "1..9"),
     ({"mesh": {"intervals": 10, "refine_from": [5, 10]}}, "mesh.refine_from", "below mesh.intervals (10)"),
     ({"mesh": {"intervals": 10, "refine_from": [6, 3]}}, "mesh.refine_from", "increasing interval counts"),

@@ -1,0 +1,99 @@
+"""Structure-exploiting derivatives of a transcribed NLP (``solver.derivatives: per_point``).
+
+CasADi's own derivatives of the NLP either expand the whole graph to SX and differentiate it
+there, with one copy of the physics per grid point (seconds to half a minute to build for the
+muscle-driven problems), or stay in MX and pay a directional sweep per colour at every
+evaluation (docs/performance.md). Here the NLP is split instead:
+
+    g(w) = G(w, Φ_1(Y(w)), ..., Φ_m(Y(w))),   f(w) = F(w, Φ_1, ..., Φ_m)
+
+where each Φ_j is a per-point Function mapped over the grid (dynamics, residuals, path
+constraints, integrands: :class:`ocp.nlp.GridCall`) and Y(w) = [X; Z; U; P] the grid matrices,
+linear in w: vec(Y) = A w + b with a constant sparse A. The "outer" functions G and F hold the
+rest (defects, quadrature, endpoint terms), cheap to differentiate. Then, with μ = ∂L_o/∂Φ for
+the Lagrangian L_o = σ F + λᵀ G and D_j = blockdiag_k(∂Φ_j/∂y)(y_k) A:
+
+    ∇g = G_w + Σ_j G_Φj D_j
+    ∇²L = L_ww + L_wΦ D + Dᵀ L_Φw + Dᵀ L_ΦΦ D + Σ_j Aᵀ blockdiag_k ∇²_yy(μ_jkᵀ Φ_j(y_k)) A
+
+The per-point Jacobians and Hessians are SX Functions of one point, built once (a fraction of
+a second) and mapped over the grid; they are exact, like CasADi's (tests compare the two).
+"""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .nlp import NLP
+
+
+def _point_functions(fn: ca.Function, n_diff: int):
+    """(Jacobian, Hessian-of-weighted-outputs) Functions of one grid point with respect to its
+    first `n_diff` inputs, as SX."""
+    fe = fn if fn.is_a("SXFunction") else fn.expand()
+    xs = [ca.SX.sym(f"in{k}", fe.sparsity_in(k).shape) for k in range(fe.n_in())]
+    y = ca.vertcat(*[ca.vec(x) for x in xs[:n_diff]])
+    out = ca.vec(fe.call(xs)[0])
+    mu = ca.SX.sym("mu", out.numel())
+    jac = ca.Function(f"{fn.name()}_point_jac", xs, [ca.jacobian(out, y)])
+    hess = ca.Function(f"{fn.name()}_point_hess", [*xs, mu], [ca.hessian(ca.dot(mu, out), y)[0]])
+    return jac, hess, y.numel()
+
+
+def _blockdiag(M: ca.MX, n_cols: int) -> ca.MX:
+    """The horizontally stacked blocks of `M` (each `n_cols` wide) as a block-diagonal matrix."""
+    return ca.diagcat(*ca.horzsplit(M, n_cols)) if M.shape[1] else M
+
+
+def per_point_derivatives(nlp: NLP, n_threads: int = 1) -> dict[str, ca.Function]:
+    """``jac_g`` and ``hess_lag`` Functions for ``casadi.nlpsol`` (its options of those names),
+    built from the NLP's per-point Functions (module docstring)."""
+    calls = nlp.extras["grid_calls"]
+    w, p = nlp.w, nlp.p
+    n_w = w.numel()
+    if not calls:
+        raise ValueError("the NLP has no grid Functions to exploit")
+    syms = [ca.MX.sym(f"phi{j}", *c.out.shape) for j, c in enumerate(calls)]
+    f_o, g_o = ca.graph_substitute([nlp.f, nlp.g], [c.out for c in calls], syms)
+
+    # vec(Y) = A w + b, point-major (the columns of [X; Z; U; P] one after the other)
+    Y = ca.vertcat(*calls[0].inputs)
+    if any(any(not ca.is_equal(a, b) for a, b in zip(c.inputs, calls[0].inputs)) for c in calls):
+        raise ValueError("grid Functions over different grid matrices")
+    A_expr = ca.jacobian(ca.vec(Y), w)
+    if ca.depends_on(A_expr, ca.vertcat(w, p)):
+        raise ValueError("the grid matrices are not linear in the NLP variables")
+    A = ca.Function("A", [w, p], [A_expr])(np.zeros(n_w), np.zeros(p.numel()))
+    A = ca.DM(A)
+    n_points = Y.shape[1]
+
+    # outer derivatives, over [w; vec(Φ)]
+    sigma, lam = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g_o.numel())
+    phi = ca.vertcat(*[ca.vec(s) for s in syms])
+    z = ca.vertcat(w, phi)
+    H_o, grad_o = ca.hessian(sigma * f_o + ca.dot(lam, g_o), z)
+    J_o = ca.jacobian(g_o, z)
+    outer_jac = ca.Function("outer_jac", [w, p, *syms], [g_o, J_o[:, :n_w], J_o[:, n_w:]]).expand()
+    outer_hess = ca.Function("outer_hess", [w, p, *syms, sigma, lam],
+                             [H_o[:n_w, :n_w], H_o[:n_w, n_w:], H_o[n_w:, n_w:], grad_o[n_w:]]).expand()
+
+    # the grid Functions' values and per-point derivatives at w
+    Phi = [c.out for c in calls]
+    points = [_point_functions(c.fn, len(c.inputs)) for c in calls]
+    D = ca.vertcat(*[ca.mtimes(_blockdiag(jac.map(n_points, "thread", n_threads)(*c.inputs, *c.extra), n_y), A)
+                     for c, (jac, _, n_y) in zip(calls, points)])
+    g_val, G_w, G_phi = outer_jac(w, p, *Phi)
+    L_ww, L_wphi, L_phiphi, mu = outer_hess(w, p, *Phi, sigma, lam)
+    H_points, offset = 0, 0
+    for c, (_, hess, n_y) in zip(calls, points):
+        n_out = c.out.shape[0]
+        mu_c = ca.reshape(mu[offset: offset + n_out * n_points], n_out, n_points)
+        offset += n_out * n_points
+        H_pts = hess.map(n_points, "thread", n_threads)(*c.inputs, *c.extra, mu_c)
+        H_points = H_points + ca.mtimes(A.T, ca.mtimes(_blockdiag(H_pts, n_y), A))
+    cross = ca.mtimes(L_wphi, D)
+    hess = L_ww + cross + cross.T + H_points
+    if L_phiphi.nnz():
+        hess = hess + ca.mtimes(D.T, ca.mtimes(L_phiphi, D))
+    return {"jac_g": ca.Function("per_point_jac_g", [w, p], [g_val, G_w + ca.mtimes(G_phi, D)]),
+            "hess_lag": ca.Function("per_point_hess_lag", [w, p, sigma, lam], [ca.triu(hess)])}
