@@ -57,14 +57,12 @@ def per_point_derivatives(nlp: NLP, n_threads: int = 1) -> dict[str, ca.Function
     f_o, g_o = ca.graph_substitute([nlp.f, nlp.g], [c.out for c in calls], syms)
 
     # vec(Y) = A w + b, point-major (the columns of [X; Z; U; P] one after the other)
-    Y = ca.vertcat(*calls[0].inputs)
-    if any(any(not ca.is_equal(a, b) for a, b in zip(c.inputs, calls[0].inputs)) for c in calls):
-        raise ValueError("grid Functions over different grid matrices")
+    grid = nlp.extras["grid"]
+    Y = ca.vertcat(*grid)
     A_expr = ca.jacobian(ca.vec(Y), w)
     if ca.depends_on(A_expr, ca.vertcat(w, p)):
         raise ValueError("the grid matrices are not linear in the NLP variables")
-    A = ca.Function("A", [w, p], [A_expr])(np.zeros(n_w), np.zeros(p.numel()))
-    A = ca.DM(A)
+    A = ca.DM(ca.Function("A", [w, p], [A_expr])(np.zeros(n_w), np.zeros(p.numel())))
     n_points = Y.shape[1]
 
     # outer derivatives, over [w; vec(Φ)]
@@ -79,8 +77,8 @@ def per_point_derivatives(nlp: NLP, n_threads: int = 1) -> dict[str, ca.Function
 
     # the grid Functions' values and per-point derivatives at w
     Phi = [c.out for c in calls]
-    points = [_point_functions(c.fn, len(c.inputs)) for c in calls]
-    D = ca.vertcat(*[ca.mtimes(_blockdiag(jac.map(n_points, "thread", n_threads)(*c.inputs, *c.extra), n_y), A)
+    points = [_point_functions(c.fn, len(grid)) for c in calls]
+    D = ca.vertcat(*[ca.mtimes(_blockdiag(jac.map(n_points, "thread", n_threads)(*grid, *c.extra), n_y), A)
                      for c, (jac, _, n_y) in zip(calls, points)])
     g_val, G_w, G_phi = outer_jac(w, p, *Phi)
     L_ww, L_wphi, L_phiphi, mu = outer_hess(w, p, *Phi, sigma, lam)
@@ -89,7 +87,7 @@ def per_point_derivatives(nlp: NLP, n_threads: int = 1) -> dict[str, ca.Function
         n_out = c.out.shape[0]
         mu_c = ca.reshape(mu[offset: offset + n_out * n_points], n_out, n_points)
         offset += n_out * n_points
-        H_pts = hess.map(n_points, "thread", n_threads)(*c.inputs, *c.extra, mu_c)
+        H_pts = hess.map(n_points, "thread", n_threads)(*grid, *c.extra, mu_c)
         H_points = H_points + ca.mtimes(A.T, ca.mtimes(_blockdiag(H_pts, n_y), A))
     cross = ca.mtimes(L_wphi, D)
     hess = L_ww + cross + cross.T + H_points

@@ -80,14 +80,16 @@ class VarLayout:
         return v / self.scale
 
 
+@dataclass(frozen=True)
 class GridCall:
-    """One per-point Function evaluated at every grid point: ``fn(*inputs, *extra)`` mapped over
-    the columns, giving ``out`` (n_out × n_points). `inputs` are the grid's state, algebraic,
-    control and parameter matrices (linear in the NLP variables), `extra` constant data (e.g. a
-    tracking reference). Structure-exploiting derivatives (:mod:`ocp.derivatives`) use these."""
+    """One per-point Function evaluated at every grid point: ``fn(X, Z, U, P, *extra)`` mapped
+    over the columns of the grid matrices (``NLP.extras["grid"]``, linear in the NLP
+    variables), giving ``out`` (n_out × n_points); `extra` is constant data (e.g. a tracking
+    reference). Structure-exploiting derivatives (:mod:`ocp.derivatives`) use these."""
 
-    def __init__(self, fn: ca.Function, inputs: tuple, extra: tuple, out: ca.MX):
-        self.fn, self.inputs, self.extra, self.out = fn, tuple(inputs), tuple(extra), out
+    fn: ca.Function
+    extra: tuple
+    out: ca.MX
 
 
 @dataclass(frozen=True)

@@ -79,9 +79,6 @@ class PhasedRun:
                   build_time_s=time.perf_counter() - t_start,
                   extras={"phases": spec.phase_names, "n_links": n_links})
         settings = ipopt_settings(spec.solver, output_file, print_level)
-        if settings.derivatives == "per_point":
-            raise InputError(f"{spec.file}: solver.derivatives", "per_point derivatives are not available for phased "
-                                                                  "problems; use whole")
         return cls(spec, tuple(runs), nlp, Solver(nlp, settings, progress=progress), w_slices, g_slices)
 
     def summary_text(self) -> str:

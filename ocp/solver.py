@@ -138,10 +138,10 @@ def casadi_openblas() -> ctypes.CDLL | None:
         path = Path(ca.__file__).parent / name
         try:
             lib = ctypes.CDLL(str(path))
-            lib.openblas_set_num_threads  # noqa: B018 (exists?)
-            return lib
-        except (OSError, AttributeError):
+        except OSError:
             continue
+        if hasattr(lib, "openblas_set_num_threads"):
+            return lib
     return None
 
 
@@ -157,6 +157,14 @@ class Solver:
         #: s spent constructing Ipopt solvers (CasADi derivatives, expansion or compilation)
         self.init_time_s = 0.0
 
+    @functools.cached_property
+    def _per_point_derivatives(self) -> dict[str, ca.Function]:
+        """``jac_g`` and ``hess_lag`` for ``derivatives: per_point``, shared by the cold, warm and
+        continuation solvers of this NLP."""
+        from .derivatives import per_point_derivatives
+
+        return per_point_derivatives(self.nlp, self.nlp.extras["threads"])
+
     def _solver(self, warm: bool, mu_init: float | None = None) -> ca.Function:
         key = (warm, mu_init)
         if key not in self._solvers:
@@ -167,10 +175,8 @@ class Solver:
             if self.settings.compile:
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", str(compiled_nlp(self.nlp, self.settings)), opts)
             elif self.settings.derivatives == "per_point":
-                from .derivatives import per_point_derivatives
-
-                derivs = per_point_derivatives(self.nlp, self.nlp.extras.get("threads", 1))
-                self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(), {**opts, **derivs, "expand": False})
+                self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(),
+                                               {**opts, **self._per_point_derivatives, "expand": False})
             else:
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(), {**opts, "expand": self.settings.expand})
             self.init_time_s += time.perf_counter() - t

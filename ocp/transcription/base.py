@@ -154,7 +154,7 @@ class Transcription:
         def on_grid(fn, *extra):
             """`fn` at every grid point: (n_out × n_points), recorded in ``extras["grid_calls"]``."""
             out = fn.map(npts, "thread", self.n_threads)(X, Z, U, Pm, *extra)
-            grid_calls.append(GridCall(fn, (X, Z, U, Pm), extra, out))
+            grid_calls.append(GridCall(fn, extra, out))
             return out
 
         F = on_grid(model.dynamics)
@@ -232,5 +232,5 @@ class Transcription:
                    layout=layout, g_labels=tuple(labels), time=times, objective_terms=obj_terms,
                    goal_names=tuple(n for n, _ in terms), build_time_s=time.perf_counter() - t_start,
                    extras={"scheme": sch.name, "n_intervals": N, "quadrature": self.quadrature_weights(),
-                           "fractions": self.grid_fractions(), "grid_calls": tuple(grid_calls),
-                           "threads": self.n_threads})
+                           "fractions": self.grid_fractions(), "grid": (X, Z, U, Pm),
+                           "grid_calls": tuple(grid_calls), "threads": self.n_threads})
