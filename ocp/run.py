@@ -166,11 +166,15 @@ def solve_starts(run: Run, starts: dict[str, dict], on_start: Callable[[int, int
     for k, (name, settings) in enumerate(named.items()):
         if on_start is not None:
             on_start(k, len(named), name)
+        # Ipopt keeps its log open and appends every solve of this solver to it: keep the new part
+        offset = Path(log).stat().st_size if log and Path(log).exists() else 0
         sol = run.solve(guess=run.default_guess(settings))
         entry = {"start": name, **stage_summary(run, sol)}
         if log and Path(log).exists():
             kept = Path(log).with_name(f"{Path(log).stem}_start_{k}.log")
-            shutil.copyfile(log, kept)
+            with open(log, "rb") as f:
+                f.seek(offset)
+                kept.write_bytes(f.read())
             entry["ipopt_log"] = kept.name
         sols.append(sol)
         entries.append(entry)

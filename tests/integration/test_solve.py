@@ -257,6 +257,8 @@ def test_multiple_starts_keep_the_lowest_objective(tmp_path):
     assert info["objective"] == starts["problem guess"]["objective"]
     for k, s in enumerate(starts.values()):
         assert s["ipopt_log"] == f"ipopt_start_{k}.log" and (run / s["ipopt_log"]).is_file()
+        text = (run / s["ipopt_log"]).read_text()   # this start's solve only, not the earlier ones
+        assert text.count("EXIT:") == 1 and f"Number of Iterations....: {s['iterations']}" in text
     assert (run / "ipopt.log").read_text() == (run / "ipopt_start_0.log").read_text()
     alone = Run.build(spec, print_level=0)
     sol = alone.solve(guess=alone.default_guess(spec.guess["starts"]["other way"]))
