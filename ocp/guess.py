@@ -47,6 +47,10 @@ def from_bounds(problem, nlp, linear: bool = False, settings: dict | None = None
     g = problem.spec.guess if settings is None else settings
     tf = g.get("final_time", tf)
     time = problem.spec.initial_time + (tf - problem.spec.initial_time) * s
+    for pattern, value in g.get("initial", {}).items():  # guess-only start values (constant unless `final`)
+        for i, n in enumerate(lay.state_names):
+            if re.fullmatch(pattern, n):
+                X[i] = value
     for pattern, value in g.get("final", {}).items():  # guess-only end values (linear from the initial value)
         for i, n in enumerate(lay.state_names):
             if re.fullmatch(pattern, n):

@@ -78,7 +78,7 @@ class PhasedRun:
                   goal_names=tuple(f"{ph}/{gn}" for ph, n in zip(spec.phase_names, nlps) for gn in n.goal_names),
                   build_time_s=time.perf_counter() - t_start,
                   extras={"phases": spec.phase_names, "n_links": n_links})
-        settings = ipopt_settings(spec.solver, output_file, print_level)
+        settings = ipopt_settings(spec.solver, output_file, print_level, phased=True)
         return cls(spec, tuple(runs), nlp, Solver(nlp, settings, progress=progress), w_slices, g_slices)
 
     def summary_text(self) -> str:

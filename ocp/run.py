@@ -15,12 +15,15 @@ from .solver import IpoptSettings, Solver
 from .trajectory import Solution, Trajectory
 
 
-def ipopt_settings(s, output_file: str | None = None, print_level: int | None = None) -> IpoptSettings:
-    """Solver settings from a problem's ``solver:`` spec (print level overridable)."""
+def ipopt_settings(s, output_file: str | None = None, print_level: int | None = None,
+                   phased: bool = False) -> IpoptSettings:
+    """Solver settings from a problem's ``solver:`` spec (print level overridable); ``derivatives:
+    auto`` is per_point, or whole for a `phased` problem (whose NLP has no per-point structure)."""
+    derivatives = ("whole" if phased else "per_point") if s.derivatives == "auto" else s.derivatives
     return IpoptSettings(tolerance=s.tolerance, constraint_tolerance=s.constraint_tolerance,
                          max_iterations=s.max_iterations, max_wall_time=s.max_wall_time,
                          linear_solver=s.linear_solver, hessian=s.hessian, expand=s.expand,
-                         compile=s.compile, derivatives=s.derivatives,
+                         compile=s.compile, derivatives=derivatives,
                          print_level=s.print_level if print_level is None else print_level, output_file=output_file)
 
 

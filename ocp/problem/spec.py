@@ -163,7 +163,7 @@ class SolverSpec:
     expand: bool = True  # expand the NLP graph to SX (slower to build, faster per iteration)
     threads: int = 1     # threads evaluating the per-point Functions over the grid (expand: false)
     compile: bool = False  # compile the NLP's functions to C once (cached), see ocp.solver.IpoptSettings
-    derivatives: str = "whole"  # whole | per_point (ocp.derivatives)
+    derivatives: str = "auto"  # auto (per_point, whole for phased problems) | whole | per_point (ocp.derivatives)
 
 
 @dataclass(frozen=True)
@@ -395,19 +395,20 @@ def _references(r: Reader, data: Any, file: str) -> dict[str, str]:
 
 
 #: guess keys a ``guess.starts`` entry may set (mappings among them merge into the base guess's)
-START_KEYS = ("final_time", "final", "values", "speeds", "ground_contact")
+START_KEYS = ("final_time", "initial", "final", "values", "speeds", "ground_contact")
 
 
 def _guess(r: Reader, data: Any, at: str = "guess", keys: tuple[str, ...] | None = None) -> dict:
     """The ``guess:`` mapping, validated (docs/problem_yaml.md, "Guesses"); `at`: its key in the
     file (a ``guess.starts`` entry is validated as ``guess.starts.<name>``)."""
-    keys = keys or ("type", "from", "final_time", "final", "values", "speeds", "ground_contact", "starts")
+    keys = keys or ("type", "from", "final_time", "initial", "final", "values", "speeds", "ground_contact",
+                     "starts")
     g = dict(r.mapping(data, at, keys))
     if g.get("type", "linear") not in ("bounds", "linear", "run"):
         r.fail(f"{at}.type", f"expected bounds, linear or run, got {describe(g.get('type'))}")
     if "final_time" in g:
         g["final_time"] = r.number(g["final_time"], f"{at}.final_time", "s", positive=True)
-    for key in ("final", "values"):  # {variable name or regex: value}
+    for key in ("initial", "final", "values"):  # {variable name or regex: value}
         if key in g:
             if not isinstance(g[key], Mapping):
                 r.fail(f"{at}.{key}", f"expected a mapping of variable names or regexes to values, "
@@ -560,8 +561,8 @@ def _solver(r: Reader, data: Any) -> SolverSpec:
         if k in d:
             kw[k] = r.boolean(d[k], f"solver.{k}")
     if "derivatives" in d:
-        if d["derivatives"] not in ("whole", "per_point"):
-            r.fail("solver.derivatives", f"expected whole or per_point, got {describe(d['derivatives'])}")
+        if d["derivatives"] not in ("auto", "whole", "per_point"):
+            r.fail("solver.derivatives", f"expected auto, whole or per_point, got {describe(d['derivatives'])}")
         kw["derivatives"] = d["derivatives"]
     if "linear_solver" in d:
         kw["linear_solver"] = r.name(d["linear_solver"], "solver.linear_solver")

@@ -28,3 +28,20 @@ def test_jump_guess_keeps_the_feet_on_the_ground_and_speeds_consistent():
     np.testing.assert_allclose(g.get("/qdot/knee_angle_r"), np.gradient(g.get("/q/knee_angle_r"), g.time))
     np.testing.assert_allclose(g.get("/qddot/pelvis_ty"), np.gradient(g.get("/qdot/pelvis_ty"), g.time))
     assert np.all(g.get("/muscle/vasti_r/activation") == spec.guess["values"]["/muscle/.*/activation"])
+
+
+def test_guess_initial_values_start_the_linear_guess_without_constraining_it():
+    """``guess.initial`` sets where a state's guess starts (``final`` where it ends); the NLP's
+    bounds are those of the problem without it."""
+    over = {"mesh.intervals": 6, "mesh.refine_from": [], "guess.starts": {},
+            "guess.initial": {"/q/hip_flexion_r": 0.4, "/q/hip_flexion_l": -0.1},
+            "guess.final": {"/q/hip_flexion_r": -0.1, "/q/hip_flexion_l": 0.4}}
+    spec = load_problem_spec(ROOT / "problems/gait/predict_2d.yaml", {**over, "guess.type": "linear"})
+    run = Run.build(spec, print_level=0)
+    g = run.default_guess()
+    s = (g.time - g.time[0]) / (g.time[-1] - g.time[0])
+    np.testing.assert_allclose(g.get("/q/hip_flexion_r"), 0.4 - 0.5 * s, atol=1e-12)
+    np.testing.assert_allclose(g.get("/q/hip_flexion_l"), -0.1 + 0.5 * s, atol=1e-12)
+    plain = Run.build(load_problem_spec(ROOT / "problems/gait/predict_2d.yaml", {"mesh.intervals": 6}), print_level=0)
+    np.testing.assert_array_equal(run.nlp.lbw, plain.nlp.lbw)
+    np.testing.assert_array_equal(run.nlp.ubw, plain.nlp.ubw)
