@@ -93,3 +93,18 @@ def test_per_point_solve_matches_the_whole_nlp_solve(tmp_path):
     assert sols["per_point"].objective == pytest.approx(sols["whole"].objective, rel=1e-8)
     assert sols["per_point"].parameters["c"] == pytest.approx(sols["whole"].parameters["c"], abs=1e-6)
     assert abs(sols["per_point"].iterations - sols["whole"].iterations) <= 2
+
+
+def test_auto_derivatives_are_per_point_except_for_phased_problems():
+    """``solver.derivatives`` defaults to auto: per_point for a single-phase problem, whole for a
+    phased one (its NLP joins the phases' NLPs, which per_point cannot split)."""
+    from ocp.phased import PhasedRun
+    from ocp.problem.phases import load_spec
+
+    spec = load_problem_spec(SWING, {"mesh.intervals": 4})
+    assert spec.solver.derivatives == "auto"
+    assert Run.build(spec, print_level=0).solver.settings.derivatives == "per_point"
+    assert Run.build(load_problem_spec(SWING, {"mesh.intervals": 4, "solver.derivatives": "whole"}),
+                     print_level=0).solver.settings.derivatives == "whole"
+    phased = load_spec(ROOT / "problems/jump/squat_jump_flight_2d.yaml")
+    assert PhasedRun.build(phased, print_level=0).solver.settings.derivatives == "whole"
