@@ -10,8 +10,9 @@ constraint with multipliers, sinew eliminates it exactly (docs/coupled_joints.md
 OpenSim and CasADi cannot share a process (both wheels ship libcasadi), so Moco runs in a
 subprocess. sinew's wall time is spec load + model load + NLP + solver construction + the best
 of 5 solves, after one untimed warm-up build in the process (lazy imports; with the shipped
-`compile: true` it also fills the cache), as shipped, interpreted (`compile: false`, with either
-`expand`), and compiled with an empty cache (the build includes generating and compiling the C
+`compile: true` it also fills the cache), as shipped, interpreted with whole-NLP derivatives
+(`compile: false`, with either `expand`), with per-point derivatives (interpreted and compiled),
+and as shipped with an empty cache (the build includes generating and compiling the C
 code, as on a machine's first run); Moco's is
 study.solve() (its NLP construction and solve; model loading not included). Usage:
 python bench/squat_vs_moco.py [--out bench/squat_vs_moco.json] [--skip-moco]
@@ -102,7 +103,8 @@ def run_sinew(repeats: int = 5, overrides: dict | None = None) -> dict:
             "objective": sol.objective, "success": sol.success, "status": sol.status, "time": sol.time.tolist(),
             **{c: sol.get(f"/q/{c}").tolist() for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_r")},
             "n_variables": run.nlp.n_variables, "n_constraints": run.nlp.n_constraints,
-            "expand": run.solver.settings.expand, "compile": run.solver.settings.compile}
+            "expand": run.solver.settings.expand, "compile": run.solver.settings.compile,
+            "derivatives": run.solver.settings.derivatives}
 
 
 def first_compiled_run() -> dict:
@@ -129,8 +131,11 @@ def main() -> None:
     s = run_sinew()
     variants = {"as shipped": s}
     for expand in (False, True):
-        variants[f"compile: false, expand: {str(expand).lower()}"] = run_sinew(
-            overrides={"solver.compile": False, "solver.expand": expand})
+        variants[f"whole, compile: false, expand: {str(expand).lower()}"] = run_sinew(
+            overrides={"solver.compile": False, "solver.expand": expand, "solver.derivatives": "whole"})
+    for compiled in (False, True):
+        variants[f"per_point, compile: {str(compiled).lower()}"] = run_sinew(
+            overrides={"solver.compile": compiled, "solver.derivatives": "per_point"})
     variants["compile: true, first run (compiles)"] = first_compiled_run()
     m = None if args.skip_moco else run_moco()
     print("| tool | wall s | iterations | objective | status |")

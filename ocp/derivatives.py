@@ -21,6 +21,13 @@ a second) and mapped over the grid; they are exact, like CasADi's (tests compare
 """
 from __future__ import annotations
 
+import hashlib
+import os
+import subprocess
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 
@@ -40,14 +47,50 @@ def _point_functions(fn: ca.Function, n_diff: int):
     return jac, hess, y.numel()
 
 
+def compiled_functions(functions: list[ca.Function]) -> list[ca.Function]:
+    """Each Function generated as C, compiled to its own shared library and loaded
+    (``casadi.external``). A library is cached under :func:`ocp.solver.cache_dir` by a hash of
+    the Function's serialization, the CasADi version and the flags; missing ones are compiled
+    in parallel (one compiler per core), in a temporary folder, then renamed into place."""
+    from .solver import COMPILE_FLAGS, c_compiler, cache_dir
+
+    where = cache_dir()
+    libs = []
+    for fn in functions:
+        key = hashlib.sha256(f"{ca.__version__} {' '.join(COMPILE_FLAGS)}".encode())
+        key.update(fn.serialize().encode())
+        libs.append(where / f"point_{fn.name()}_{key.hexdigest()[:24]}.so")
+    todo = [(fn, lib) for fn, lib in zip(functions, libs) if not lib.exists()]
+    if todo:
+        compiler = c_compiler()
+        where.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=where) as tmp:
+            def build(k: int) -> None:
+                fn, lib = todo[k]
+                gen = ca.CodeGenerator(f"f{k}.c")
+                gen.add(fn)
+                gen.generate(tmp + os.sep)
+                out = subprocess.run([compiler, *COMPILE_FLAGS, f"f{k}.c", "-o", f"f{k}.so"], cwd=tmp,
+                                     capture_output=True, check=False, text=True)
+                if out.returncode != 0:
+                    raise RuntimeError(f"compiling {fn.name()} failed ({compiler} {' '.join(COMPILE_FLAGS)}):\n"
+                                       f"{out.stderr[-2000:]}")
+                os.replace(Path(tmp) / f"f{k}.so", lib)
+
+            with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+                list(pool.map(build, range(len(todo))))
+    return [ca.external(fn.name(), str(lib)) for fn, lib in zip(functions, libs)]
+
+
 def _blockdiag(M: ca.MX, n_cols: int) -> ca.MX:
     """The horizontally stacked blocks of `M` (each `n_cols` wide) as a block-diagonal matrix."""
     return ca.diagcat(*ca.horzsplit(M, n_cols)) if M.shape[1] else M
 
 
-def per_point_derivatives(nlp: NLP, n_threads: int = 1) -> dict[str, ca.Function]:
+def per_point_derivatives(nlp: NLP, n_threads: int = 1, compile: bool = False) -> dict[str, ca.Function]:
     """``jac_g`` and ``hess_lag`` Functions for ``casadi.nlpsol`` (its options of those names),
-    built from the NLP's per-point Functions (module docstring)."""
+    built from the NLP's per-point Functions (module docstring); with `compile`, the per-point
+    Jacobians and Hessians run as compiled C (:func:`compiled_functions`)."""
     calls = nlp.extras["grid_calls"]
     w, p = nlp.w, nlp.p
     n_w = w.numel()
@@ -78,6 +121,9 @@ def per_point_derivatives(nlp: NLP, n_threads: int = 1) -> dict[str, ca.Function
     # the grid Functions' values and per-point derivatives at w
     Phi = [c.out for c in calls]
     points = [_point_functions(c.fn, len(grid)) for c in calls]
+    if compile:
+        fns = compiled_functions([f for jac, hess, _ in points for f in (jac, hess)])
+        points = [(fns[2 * k], fns[2 * k + 1], n_y) for k, (_, _, n_y) in enumerate(points)]
     D = ca.vertcat(*[ca.mtimes(_blockdiag(jac.map(n_points, "thread", n_threads)(*grid, *c.extra), n_y), A)
                      for c, (jac, _, n_y) in zip(calls, points)])
     g_val, G_w, G_phi = outer_jac(w, p, *Phi)

@@ -56,11 +56,12 @@ class IpoptSettings:
         ``per_point`` (each grid point's Functions differentiated once and assembled,
         :mod:`ocp.derivatives`: builds in a fraction of the time, evaluates like ``expand``).
     compile : bool
-        Generate C code for the NLP and its derivatives (CasADi code generation of the
-        unexpanded graph), compile it with the system C compiler (``$CC``, else ``cc``) and
-        solve with the compiled functions. The shared library is cached under
-        :func:`cache_dir` by a hash of the NLP graph, so only the first solve of an NLP pays
-        for the compilation; ``expand`` is then ignored.
+        Generate C code and compile it with the system C compiler (``$CC``, else ``cc``).
+        With ``whole`` derivatives: the NLP and its derivatives (CasADi code generation of the
+        unexpanded graph; ``expand`` is then ignored), cached under :func:`cache_dir` by a
+        hash of the NLP graph. With ``per_point``: the per-point Jacobians and Hessians (one
+        library per Function, cached by a hash of it, so every mesh of a problem shares them).
+        Only the first solve pays for the compilation.
     output_file : str or None
         Also write Ipopt's log (print level 5) here.
     """
@@ -163,7 +164,7 @@ class Solver:
         continuation solvers of this NLP."""
         from .derivatives import per_point_derivatives
 
-        return per_point_derivatives(self.nlp, self.nlp.extras["threads"])
+        return per_point_derivatives(self.nlp, self.nlp.extras["threads"], compile=self.settings.compile)
 
     def _solver(self, warm: bool, mu_init: float | None = None) -> ca.Function:
         key = (warm, mu_init)
@@ -172,11 +173,11 @@ class Solver:
             opts = {"ipopt": self.settings.ipopt_options(warm, mu_init), "print_time": False, "error_on_fail": False}
             if self.progress is not None:
                 opts["iteration_callback"] = self.progress
-            if self.settings.compile:
-                self._solvers[key] = ca.nlpsol("solver", "ipopt", str(compiled_nlp(self.nlp, self.settings)), opts)
-            elif self.settings.derivatives == "per_point":
+            if self.settings.derivatives == "per_point":  # compiled per point with `compile`
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(),
                                                {**opts, **self._per_point_derivatives, "expand": False})
+            elif self.settings.compile:
+                self._solvers[key] = ca.nlpsol("solver", "ipopt", str(compiled_nlp(self.nlp, self.settings)), opts)
             else:
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(), {**opts, "expand": self.settings.expand})
             self.init_time_s += time.perf_counter() - t
@@ -215,6 +216,15 @@ def cache_dir() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "sinew"
 
 
+def c_compiler() -> str:
+    """The C compiler for ``solver.compile`` (``$CC``, else ``cc``); an input error if missing."""
+    compiler = os.environ.get("CC") or "cc"
+    if shutil.which(compiler) is None:
+        raise InputError("solver.compile", f"compiling the NLP needs a C compiler; '{compiler}' was not found "
+                                           "(install gcc or set CC), or set solver.compile: false")
+    return compiler
+
+
 def compiled_nlp(nlp: NLP, settings: IpoptSettings) -> Path:
     """The shared library of the NLP's functions (objective, constraints, their derivatives and,
     for the exact Hessian, the Lagrangian Hessian) that ``casadi.nlpsol`` loads by path.
@@ -229,10 +239,7 @@ def compiled_nlp(nlp: NLP, settings: IpoptSettings) -> Path:
     lib = where / f"nlp_{key.hexdigest()[:24]}.so"
     if lib.exists():
         return lib
-    compiler = os.environ.get("CC") or "cc"
-    if shutil.which(compiler) is None:
-        raise InputError("solver.compile", f"compiling the NLP needs a C compiler; '{compiler}' was not found "
-                                           "(install gcc or set CC), or set solver.compile: false")
+    compiler = c_compiler()
     where.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=where) as tmp:
         gen = ca.nlpsol("generate", "ipopt", nlp.problem(), {"ipopt": settings.ipopt_options(), "expand": False})

@@ -50,7 +50,7 @@ constraints:
     ["/control/soleus_l/excitation", "/control/soleus_r/excitation"],
     ["/control/tib_ant_l/excitation", "/control/tib_ant_r/excitation"]]}
 metrics: [jump]
-solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1500}
+solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1500, compile: true}   # per-point derivatives as C, compiled once (docs/performance.md)
 guess:
   type: linear
   final_time: 0.8

@@ -29,4 +29,5 @@ goals:
 # compile: true: the NLP is compiled to C once (about 8 s, cached in ~/.cache/sinew), after which
 # a solve takes 0.035 s instead of 0.19 s unexpanded or 1.2 s with the SX expansion
 # (docs/performance.md); expand: false is what runs without a C compiler (compile: false)
-solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000, expand: false, compile: true}
+solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000, expand: false, compile: true,
+         derivatives: whole}   # the whole NLP compiled: 19 iterations, where per-point assembly costs more (docs/performance.md)

@@ -45,8 +45,8 @@ def test_arm_reach_with_exact_wrapping_paths():
 def test_full_size_jumps(problem):
     """The shipped jumps as `sinew solve` runs them, from their automatic guesses, on 30
     intervals: the squat jump from its own guess and its two guess.starts, keeping the lowest
-    objective (measured heights 0.208, 0.273 and 0.248 m, so 0.273 m, take-off 2.16 m/s); the countermovement jump
-    (rigid tendons) from its own guess (0.262 m, 1.85 m/s)."""
+    objective (measured with per-point derivatives: 0.255, 0.206 and 0.247 m, so 0.255 m, take-off
+    2.07 m/s); the countermovement jump (rigid tendons) from its own guess (0.253 m, 1.81 m/s)."""
     from ocp.run import solve_continued, summary
 
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")

@@ -118,24 +118,28 @@ def test_failed_solve_is_sealed():
     assert sol.unseal().states.shape[0] == 2
 
 
-def test_compiled_nlp_solves_like_the_interpreted_one_and_is_cached(tmp_path, monkeypatch):
+@pytest.mark.parametrize("derivatives", ["whole", "per_point"])
+def test_compiled_nlp_solves_like_the_interpreted_one_and_is_cached(tmp_path, monkeypatch, derivatives):
     """solver.compile: the NLP's functions as C, compiled once: the same iterates (to rounding)
-    as the interpreted NLP; a second build of the same NLP loads the cached library, another
-    mesh compiles its own."""
+    as the interpreted NLP; a second build of the same NLP loads the cached libraries. With
+    whole derivatives the library is the whole NLP's, so another mesh compiles its own; with
+    per_point the libraries are the per-point Jacobians and Hessians, which every mesh shares."""
     monkeypatch.setenv("SINEW_CACHE_DIR", str(tmp_path))
-    _, plain = solve(**{"mesh.intervals": 20})
-    _, first = solve(**{"mesh.intervals": 20, "solver.compile": True})
+    pattern = "nlp_*.so" if derivatives == "whole" else "point_*.so"
+    _, plain = solve(**{"mesh.intervals": 20, "solver.derivatives": derivatives})
+    _, first = solve(**{"mesh.intervals": 20, "solver.compile": True, "solver.derivatives": derivatives})
     assert first.success and plain.success
     assert first.objective == pytest.approx(plain.objective, rel=1e-8)
     assert abs(first.iterations - plain.iterations) <= 1
     assert np.abs(first.get("/q/theta") - plain.get("/q/theta")).max() < 1e-6
-    (lib,) = tmp_path.glob("nlp_*.so")
-    stamp = lib.stat().st_mtime_ns
-    _, again = solve(**{"mesh.intervals": 20, "solver.compile": True})
+    libs = sorted(tmp_path.glob(pattern))
+    assert len(libs) == (1 if derivatives == "whole" else 2 * 3)  # per point: dynamics, residual, effort
+    stamps = [lib.stat().st_mtime_ns for lib in libs]
+    _, again = solve(**{"mesh.intervals": 20, "solver.compile": True, "solver.derivatives": derivatives})
     assert again.objective == first.objective and again.iterations == first.iterations
-    assert list(tmp_path.glob("nlp_*.so")) == [lib] and lib.stat().st_mtime_ns == stamp
-    solve(**{"mesh.intervals": 21, "solver.compile": True})
-    assert len(list(tmp_path.glob("nlp_*.so"))) == 2
+    assert sorted(tmp_path.glob(pattern)) == libs and [lib.stat().st_mtime_ns for lib in libs] == stamps
+    solve(**{"mesh.intervals": 21, "solver.compile": True, "solver.derivatives": derivatives})
+    assert len(list(tmp_path.glob(pattern))) == len(libs) + (derivatives == "whole")
     assert not [p for p in tmp_path.iterdir() if p.is_dir()]  # no temporary build directory left
 
 
@@ -173,9 +177,10 @@ def test_compile_without_a_c_compiler_is_an_input_error(tmp_path, monkeypatch):
 
     monkeypatch.setenv("SINEW_CACHE_DIR", str(tmp_path))
     monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
-    with pytest.raises(InputError, match="solver.compile.*C compiler"):
-        solve(**{"solver.compile": True})
-    assert not list(tmp_path.glob("nlp_*.so"))
+    for derivatives in ("whole", "per_point"):
+        with pytest.raises(InputError, match="solver.compile.*C compiler"):
+            solve(**{"solver.compile": True, "solver.derivatives": derivatives})
+    assert not list(tmp_path.glob("*.so"))
 
 
 def test_mesh_continuation_refines_the_coarse_optimum(tmp_path):
