@@ -55,9 +55,9 @@ goals:
       - [/muscle/soleus_r/activation, /muscle/soleus_l/activation]
       - [/muscle/tib_ant_r/activation, /muscle/tib_ant_l/activation]
 metrics: [gait]
-# expand: false + 2 threads: the MX graph builds in 1 s instead of ~29 s to expand it to SX, and
-# its ~50 iterations cost about as much either way (docs/performance.md)
-solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000, threads: 2, compile: true}   # per-point derivatives as C, compiled once (docs/performance.md)
+# per-point derivatives (the default) build in under a second instead of ~29 s to expand the NLP;
+# compile: true runs them as C (compiled once, ~10 s, cached): 54 iterations in 6.6 s
+solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000, compile: true}   # per-point derivatives as C, compiled once (docs/performance.md)
 guess:                  # midpoints of the bounds, with the feet put on the ground (docs/problem_yaml.md)
   type: bounds
   ground_contact: {vertical: /q/pelvis_ty, penetration: 0.009}
