@@ -162,7 +162,7 @@ class SolverSpec:
     print_level: int = 5
     expand: bool = True  # expand the NLP graph to SX (slower to build, faster per iteration)
     threads: int = 1     # threads evaluating the per-point Functions over the grid (expand: false)
-    compile: bool = False  # compile the NLP's functions to C once (cached), see ocp.solver.IpoptSettings
+    compile: bool = False  # per-point derivatives (or the whole NLP) as C, compiled once; see IpoptSettings
     derivatives: str = "auto"  # auto (per_point, whole for phased problems) | whole | per_point (ocp.derivatives)
 
 
