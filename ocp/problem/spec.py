@@ -161,7 +161,7 @@ class SolverSpec:
     hessian: str = "exact"  # exact | limited_memory
     print_level: int = 5
     expand: bool = True  # expand the NLP graph to SX (slower to build, faster per iteration)
-    threads: int = 1     # threads evaluating the per-point Functions over the grid (expand: false)
+    threads: int = 1     # threads evaluating the per-point Functions over the grid (per_point, expand: false)
     compile: bool = False  # per-point derivatives (or the whole NLP) as C, compiled once; see IpoptSettings
     derivatives: str = "auto"  # auto (per_point, whole for phased problems) | whole | per_point (ocp.derivatives)
 
