@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import subprocess
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -52,7 +51,7 @@ def compiled_functions(functions: list[ca.Function]) -> list[ca.Function]:
     (``casadi.external``). A library is cached under :func:`ocp.solver.cache_dir` by a hash of
     the Function's serialization, the CasADi version and the flags; missing ones are compiled
     in parallel (one compiler per core), in a temporary folder, then renamed into place."""
-    from .solver import COMPILE_FLAGS, c_compiler, cache_dir
+    from .solver import COMPILE_FLAGS, c_compiler, cache_dir, compile_library
 
     where = cache_dir()
     libs = []
@@ -62,7 +61,7 @@ def compiled_functions(functions: list[ca.Function]) -> list[ca.Function]:
         libs.append(where / f"point_{fn.name()}_{key.hexdigest()[:24]}.so")
     todo = [(fn, lib) for fn, lib in zip(functions, libs) if not lib.exists()]
     if todo:
-        compiler = c_compiler()
+        c_compiler()  # an input error before any code is generated
         where.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=where) as tmp:
             def build(k: int) -> None:
@@ -70,12 +69,7 @@ def compiled_functions(functions: list[ca.Function]) -> list[ca.Function]:
                 gen = ca.CodeGenerator(f"f{k}.c")
                 gen.add(fn)
                 gen.generate(tmp + os.sep)
-                out = subprocess.run([compiler, *COMPILE_FLAGS, f"f{k}.c", "-o", f"f{k}.so"], cwd=tmp,
-                                     capture_output=True, check=False, text=True)
-                if out.returncode != 0:
-                    raise RuntimeError(f"compiling {fn.name()} failed ({compiler} {' '.join(COMPILE_FLAGS)}):\n"
-                                       f"{out.stderr[-2000:]}")
-                os.replace(Path(tmp) / f"f{k}.so", lib)
+                compile_library(Path(tmp) / f"f{k}.c", lib, fn.name())
 
             with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
                 list(pool.map(build, range(len(todo))))

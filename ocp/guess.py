@@ -47,19 +47,17 @@ def from_bounds(problem, nlp, linear: bool = False, settings: dict | None = None
     g = problem.spec.guess if settings is None else settings
     tf = g.get("final_time", tf)
     time = problem.spec.initial_time + (tf - problem.spec.initial_time) * s
+    def matching(pattern, names):
+        return [i for i, n in enumerate(names) if re.fullmatch(pattern, n)]
+
     for pattern, value in g.get("initial", {}).items():  # guess-only start values (constant unless `final`)
-        for i, n in enumerate(lay.state_names):
-            if re.fullmatch(pattern, n):
-                X[i] = value
+        X[matching(pattern, lay.state_names)] = value
     for pattern, value in g.get("final", {}).items():  # guess-only end values (linear from the initial value)
-        for i, n in enumerate(lay.state_names):
-            if re.fullmatch(pattern, n):
-                X[i] = X[i, 0] + (value - X[i, 0]) * s
+        for i in matching(pattern, lay.state_names):
+            X[i] = X[i, 0] + (value - X[i, 0]) * s
     for pattern, value in g.get("values", {}).items():  # constants
         for names, M in ((lay.state_names, X), (lay.control_names, U), (lay.algebraic_names, Z)):
-            for i, n in enumerate(names):
-                if re.fullmatch(pattern, n):
-                    M[i] = value
+            M[matching(pattern, names)] = value
     if "ground_contact" in g:
         _on_ground(problem.model.skeleton, lay.state_names, X, g["ground_contact"])
     if g.get("speeds") == "from_coordinates":

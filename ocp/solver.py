@@ -225,6 +225,19 @@ def c_compiler() -> str:
     return compiler
 
 
+def compile_library(source: Path, lib: Path, what: str) -> None:
+    """Compile the C file `source` into the shared library `lib`: built next to the source (in a
+    temporary folder) and renamed into place, so concurrent runs and interrupted compilations
+    never leave a broken library. `what` names it in the error if the compiler fails."""
+    compiler = c_compiler()
+    built = source.with_suffix(".so")
+    out = subprocess.run([compiler, *COMPILE_FLAGS, source.name, "-o", built.name], cwd=source.parent,
+                         capture_output=True, check=False, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"compiling {what} failed ({compiler} {' '.join(COMPILE_FLAGS)}):\n{out.stderr[-2000:]}")
+    os.replace(built, lib)
+
+
 def compiled_nlp(nlp: NLP, settings: IpoptSettings) -> Path:
     """The shared library of the NLP's functions (objective, constraints, their derivatives and,
     for the exact Hessian, the Lagrangian Hessian) that ``casadi.nlpsol`` loads by path.
@@ -239,7 +252,7 @@ def compiled_nlp(nlp: NLP, settings: IpoptSettings) -> Path:
     lib = where / f"nlp_{key.hexdigest()[:24]}.so"
     if lib.exists():
         return lib
-    compiler = c_compiler()
+    c_compiler()  # an input error before any code is generated
     where.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=where) as tmp:
         gen = ca.nlpsol("generate", "ipopt", nlp.problem(), {"ipopt": settings.ipopt_options(), "expand": False})
@@ -249,11 +262,7 @@ def compiled_nlp(nlp: NLP, settings: IpoptSettings) -> Path:
             gen.generate_dependencies("nlp.c")
         finally:
             os.chdir(cwd)
-        out = subprocess.run([compiler, *COMPILE_FLAGS, "nlp.c", "-o", "nlp.so"], cwd=tmp, capture_output=True, check=False,
-                             text=True)
-        if out.returncode != 0:
-            raise RuntimeError(f"compiling the NLP failed ({compiler} {' '.join(COMPILE_FLAGS)}):\n{out.stderr[-2000:]}")
-        os.replace(Path(tmp) / "nlp.so", lib)
+        compile_library(Path(tmp) / "nlp.c", lib, "the NLP")
     return lib
 
 
