@@ -55,6 +55,12 @@ def from_bounds(problem, nlp, linear: bool = False, settings: dict | None = None
     for pattern, value in g.get("final", {}).items():  # guess-only end values (linear from the initial value)
         for i in matching(pattern, lay.state_names):
             X[i] = X[i, 0] + (value - X[i, 0]) * s
+    for point in g.get("via", []):  # guess-only intermediate values: piecewise linear through them
+        for pattern in point["values"]:
+            for i in matching(pattern, lay.state_names):
+                knots = sorted((p["at"], p["values"][pattern]) for p in g["via"] if pattern in p["values"])
+                ts, vs = zip(*knots)
+                X[i] = np.interp(s, (0.0, *ts, 1.0), (X[i, 0], *vs, X[i, -1]))
     for pattern, value in g.get("values", {}).items():  # constants
         for names, M in ((lay.state_names, X), (lay.control_names, U), (lay.algebraic_names, Z)):
             M[matching(pattern, names)] = value

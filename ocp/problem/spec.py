@@ -395,14 +395,14 @@ def _references(r: Reader, data: Any, file: str) -> dict[str, str]:
 
 
 #: guess keys a ``guess.starts`` entry may set (mappings among them merge into the base guess's)
-START_KEYS = ("final_time", "initial", "final", "values", "speeds", "ground_contact")
+START_KEYS = ("final_time", "initial", "final", "via", "values", "speeds", "ground_contact")
 
 
 def _guess(r: Reader, data: Any, at: str = "guess", keys: tuple[str, ...] | None = None) -> dict:
     """The ``guess:`` mapping, validated (docs/problem_yaml.md, "Guesses"); `at`: its key in the
     file (a ``guess.starts`` entry is validated as ``guess.starts.<name>``)."""
-    keys = keys or ("type", "from", "final_time", "initial", "final", "values", "speeds", "ground_contact",
-                     "starts")
+    keys = keys or ("type", "from", "final_time", "initial", "final", "via", "values", "speeds",
+                     "ground_contact", "starts")
     g = dict(r.mapping(data, at, keys))
     if g.get("type", "linear") not in ("bounds", "linear", "run"):
         r.fail(f"{at}.type", f"expected bounds, linear or run, got {describe(g.get('type'))}")
@@ -414,6 +414,21 @@ def _guess(r: Reader, data: Any, at: str = "guess", keys: tuple[str, ...] | None
                 r.fail(f"{at}.{key}", f"expected a mapping of variable names or regexes to values, "
                                       f"got {describe(g[key])}")
             g[key] = {str(k): r.number(v, f"{at}.{key}.{k}", "SI units") for k, v in g[key].items()}
+    if "via" in g:  # [{at: fraction of the guess's duration, values: {state name or regex: value}}]
+        if not isinstance(g["via"], (list, tuple)):
+            r.fail(f"{at}.via", f"expected a list of {{at: fraction, values: mapping}}, got {describe(g['via'])}")
+        via = []
+        for k, point in enumerate(g["via"]):
+            point = dict(r.mapping(point, f"{at}.via[{k}]", ("at", "values"), required=("at", "values")))
+            frac = r.number(point["at"], f"{at}.via[{k}].at", "fraction of the guess's duration")
+            if not 0.0 < frac < 1.0:
+                r.fail(f"{at}.via[{k}].at", f"expected a fraction of the guess's duration in (0, 1), got {frac}")
+            if not isinstance(point["values"], Mapping):
+                r.fail(f"{at}.via[{k}].values", f"expected a mapping of state names or regexes to values, "
+                                                f"got {describe(point['values'])}")
+            via.append({"at": frac, "values": {str(n): r.number(v, f"{at}.via[{k}].values.{n}", "SI units")
+                                               for n, v in point["values"].items()}})
+        g["via"] = via
     if g.get("speeds", "given") not in ("given", "from_coordinates"):
         r.fail(f"{at}.speeds", f"expected given or from_coordinates, got {describe(g.get('speeds'))}")
     if "ground_contact" in g:

@@ -45,3 +45,31 @@ def test_guess_initial_values_start_the_linear_guess_without_constraining_it():
     plain = Run.build(load_problem_spec(ROOT / "problems/gait/predict_2d.yaml", {"mesh.intervals": 6}), print_level=0)
     np.testing.assert_array_equal(run.nlp.lbw, plain.nlp.lbw)
     np.testing.assert_array_equal(run.nlp.ubw, plain.nlp.ubw)
+
+
+def test_guess_via_points_make_the_state_guess_piecewise_linear():
+    """``guess.via``: a state's guess goes linearly from its initial value through each via value
+    (at its fraction of the guess's duration) to its final value; unnamed states stay linear."""
+    over = {"mesh.intervals": 8, "mesh.refine_from": [], "guess.starts": {}, "guess.speeds": "given",
+            "guess.via": [{"at": 0.25, "values": {"/q/knee_angle_.*": -1.0}},
+                          {"at": 0.5, "values": {"/q/knee_angle_.*": -0.5, "/q/lumbar": -0.2}}]}
+    spec = load_problem_spec(ROOT / "problems/jump/countermovement_jump_2d.yaml", over)
+    g = Run.build(spec, print_level=0).default_guess()
+    s = (g.time - g.time[0]) / (g.time[-1] - g.time[0])
+    knee = np.interp(s, [0, 0.25, 0.5, 1], [0.0, -1.0, -0.5, 0.0])
+    np.testing.assert_allclose(g.get("/q/knee_angle_r"), knee, atol=1e-12)
+    np.testing.assert_allclose(g.get("/q/knee_angle_l"), knee, atol=1e-12)
+    np.testing.assert_allclose(g.get("/q/lumbar"), np.interp(s, [0, 0.5, 1], [0.0, -0.2, 0.0]), atol=1e-12)
+    ankle_final = spec.guess["final"]["/q/ankle_angle_.*"]
+    np.testing.assert_allclose(g.get("/q/ankle_angle_r"), ankle_final * s, atol=1e-12)
+
+
+def test_guess_via_errors_name_the_key(tmp_path):
+    import pytest
+
+    from ocp.errors import InputError
+    for via, key in (({"at": 0.5}, "guess.via"), ([{"at": 1.5, "values": {}}], "guess.via[0].at"),
+                     ([{"values": {}}], "guess.via[0].at"), ([{"at": 0.5, "values": {"/q/lumbar": "x"}}],
+                                                             "guess.via[0].values./q/lumbar")):
+        with pytest.raises(InputError, match=key.replace("[", r"\[").replace("]", r"\]")):
+            load_problem_spec(ROOT / "problems/jump/countermovement_jump_2d.yaml", {"guess.via": via})
