@@ -40,6 +40,7 @@ goals:
   effort: {type: effort, weight: 0.01}
 constraints:
   no_countermovement: {type: path, output: "com_velocity[1]", bounds: [0, 10]}          # m/s: the CoM never moves down
+  static_start: {type: endpoint, output: "contact_force[1]", at: initial, bounds: [608.0123, 608.0123]}   # N: body weight (62 kg x 9.80665), at rest
   rising: {type: endpoint, output: "com_velocity[1]", at: final, bounds: [0, 10]}      # m/s
   takeoff: {type: endpoint, output: "contact_force[1]", at: final, bounds: [0, 5]}     # N
   toe_r: {type: path, output: "contactFront_r/position[1]", bounds: [-1.0, 0.016]}     # m (radius 0.015)

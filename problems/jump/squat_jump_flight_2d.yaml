@@ -58,6 +58,7 @@ phases:
       "/qdot/.*": {initial: 0.0}
     constraints:
       no_countermovement: {type: path, output: "com_velocity[1]", bounds: [0, 10]}        # m/s
+      static_start: {type: endpoint, output: "contact_force[1]", at: initial, bounds: [608.0123, 608.0123]}   # N: body weight, at rest
       takeoff: {type: endpoint, output: "contact_force[1]", at: final, bounds: [0, 5]}   # N
       toe_r: {type: path, output: "contactFront_r/position[1]", bounds: [-1.0, 0.016]}   # m (radius 0.015)
       toe_l: {type: path, output: "contactFront_l/position[1]", bounds: [-1.0, 0.016]}

@@ -57,8 +57,10 @@ def test_resimulated_excitations_follow_the_collocated_motion(jump):
     """From each mesh node, integrate the explicit model (forward dynamics, explicit tendon
     dynamics: only excitations and the lumbar control are inputs) under the interpolated optimal
     controls over one mesh interval; the coordinates reach the next
-    node's collocated values (rad or m). Measured at 15 intervals (27 ms): median 0.007, max
-    0.05; the error is the collocation error of the stiff contact on this coarse mesh."""
+    node's collocated values (rad or m). Measured at 15 intervals, with the body weight
+    on the ground at t = 0 (`static_start`): median 0.023, max 0.072 (at 20 intervals 0.010 and
+    0.049; before `static_start`, at 15, 0.007 and 0.05). The error is the collocation error of
+    the stiff contact on this coarse mesh; the median bound was 0.02 before `static_start`."""
     _, sol, _ = jump
     explicit = build_problem(load_problem_spec(PROBLEM, {"mesh.intervals": INTERVALS, "mesh.refine_from": [],
                                                          "dynamics.mode": "explicit",
@@ -80,5 +82,5 @@ def test_resimulated_excitations_follow_the_collocated_motion(jump):
         x1 = np.array([sol.get(n)[k + 2] for n in model.state_names])
         errors.append(np.max(np.abs(sim.y[iq, -1] - x1[iq])))
     print(f"re-simulation over one interval: median {np.median(errors):.4f}, max {np.max(errors):.4f}")
-    assert np.median(errors) < 0.02, errors
+    assert np.median(errors) < 0.03, errors
     assert np.max(errors) < 0.1, errors
