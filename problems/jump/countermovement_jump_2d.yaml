@@ -7,17 +7,20 @@
 #   weight); the optimiser chooses the countermovement (how deep and how fast to squat) and the
 #   push-off. The phase ends at take-off (free final time), when the vertical ground reaction
 #   has fallen to (almost) zero; the forefoot spheres stay on the ground until then. Left and
-#   right excitations are equal. Same as squat_jump_2d.yaml except the start, rigid tendons and the missing
-#   no-countermovement constraint. The automatic guess extends linearly from standing to a
-#   plantar-flexed take-off pose with the feet on the ground (see guess:).
+#   right excitations are equal. Same as squat_jump_2d.yaml except the start and the missing
+#   no-countermovement constraint. The automatic guess goes from standing down into a squat
+#   (at 60 % of its 0.9 s) and up to a plantar-flexed take-off pose, with the feet on the ground
+#   (see guess:). The problem has many local optima, so it is also solved from a deeper, faster
+#   countermovement (guess.starts) and the higher jump is the answer (docs/jump.md).
 # States: /q/* and /qdot/* of the 10 coordinates (rad, m; rad/s, m/s),
-#   /muscle/<m>/activation (-) of the 18 muscles (rigid tendons, see dynamics:).
-# Controls: /control/<m>/excitation (-), /control/lumbar (lumbar torque / 150 N m).
+#   /muscle/<m>/activation (-) and /muscle/<m>/tendon_force (normalized, -) of the 18 muscles.
+# Controls: /control/<m>/excitation (-), /control/<m>/tendon_force_derivative (1/s),
+#   /control/lumbar (lumbar torque / 150 N m).
 # Parameters: none.
 name: countermovement_jump_2d
 model: ../../models/opensim/2D_gait.osim
 dynamics:
-  muscles: {tendon: rigid}   # rigid: with implicit (elastic) tendons Ipopt stalled from this guess (inf_pr ~4e2 after 350 iterations)
+  muscles: {tendon: implicit}   # elastic tendons: normalized tendon force states, equilibrium as a path constraint
   actuators:
     lumbar: {optimal_force: 150.0, bounds: [-1, 1]}   # N m; replaces the model's lumbarAct (force 1, control +-150)
 time: {final: [0.3, 1.2]}   # s
@@ -35,6 +38,7 @@ goals:
   height: {type: endpoint, output: com_apex_height, at: final, sense: maximize, weight: 1.0}
   effort: {type: effort, weight: 0.01}
 constraints:
+  static_start: {type: endpoint, output: "contact_force[1]", at: initial, bounds: [608.0123, 608.0123]}   # N: body weight (62 kg x 9.80665), at rest
   rising: {type: endpoint, output: "com_velocity[1]", at: final, bounds: [0, 10]}      # m/s
   takeoff: {type: endpoint, output: "contact_force[1]", at: final, bounds: [0, 5]}     # N
   toe_r: {type: path, output: "contactFront_r/position[1]", bounds: [-1.0, 0.016]}     # m (radius 0.015)
@@ -53,9 +57,14 @@ metrics: [jump]
 solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1500, compile: true}   # per-point derivatives as C, compiled once (docs/performance.md)
 guess:
   type: linear
-  final_time: 0.8
+  final_time: 0.9
+  via: [{at: 0.6, values: {/q/pelvis_tilt: -0.4, "/q/hip_flexion_.*": 1.0, "/q/knee_angle_.*": -1.1,
+                           "/q/ankle_angle_.*": 0.35, /q/lumbar: -0.3}}]   # the countermovement: a squat
   final: {/q/pelvis_tilt: 0.0, "/q/hip_flexion_.*": 0.0, "/q/knee_angle_.*": 0.0, "/q/ankle_angle_.*": -0.3,
           /q/lumbar: 0.0}
   values: {"/muscle/.*/activation": 0.1, "/control/.*/excitation": 0.1}
   ground_contact: {vertical: /q/pelvis_ty, horizontal: /q/pelvis_tx, anchor: contactFront_r, penetration: 0.009}
   speeds: from_coordinates
+  starts:   # the problem has many local optima: also solve from these guesses, keep the highest jump (docs/jump.md)
+    deeper and faster: {final_time: 0.8, via: [{at: 0.55, values: {/q/pelvis_tilt: -0.44, "/q/hip_flexion_.*": 1.2217,
+                        "/q/knee_angle_.*": -1.2217, "/q/ankle_angle_.*": 0.4363, /q/lumbar: -0.3491}}]}

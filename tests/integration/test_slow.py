@@ -44,9 +44,10 @@ def test_arm_reach_with_exact_wrapping_paths():
 @pytest.mark.parametrize("problem", ["squat_jump_2d", "countermovement_jump_2d"])
 def test_full_size_jumps(problem):
     """The shipped jumps as `sinew solve` runs them, from their automatic guesses, on 30
-    intervals: the squat jump from its own guess and its two guess.starts, keeping the lowest
-    objective (measured with per-point derivatives: 0.255, 0.206 and 0.247 m, so 0.255 m, take-off
-    2.07 m/s); the countermovement jump (rigid tendons) from its own guess (0.253 m, 1.81 m/s)."""
+    intervals, elastic tendons, starting with the body weight on the ground: each from its own
+    guess and its guess.starts, keeping the lowest objective (measured: squat jump 0.189, 0.211
+    and 0.302 m, so 0.302 m, take-off 2.13 m/s; countermovement jump 0.254 and 0.269 m, so
+    0.269 m, 2.14 m/s)."""
     from ocp.run import solve_continued, summary
 
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")
@@ -57,10 +58,9 @@ def test_full_size_jumps(problem):
     assert m["jump_height_m"] > 0.15
     assert m["takeoff_vertical_velocity_mps"] > 1.2
     starts = report.get("starts", [])
-    if problem == "squat_jump_2d":
-        assert len(starts) == 3 and all(st["status"] == "success" for st in starts)
-        (best,) = [st for st in starts if st["chosen"]]
-        assert best["objective"] == min(st["objective"] for st in starts) == sol.objective
+    assert len(starts) == 1 + len(spec.guess["starts"]) and all(st["status"] == "success" for st in starts)
+    (best,) = [st for st in starts if st["chosen"]]
+    assert best["objective"] == min(st["objective"] for st in starts) == sol.objective
     for stage in report.get("continuation", []):  # mesh continuation: the finer mesh refines the coarse optimum
         assert stage["status"] == "success"
         assert abs(m["jump_height_m"] - stage["metrics"]["jump_height_m"]) < 0.01
