@@ -3,8 +3,9 @@ jump metrics as `sinew solve` runs them (the squat jump from its own guess and i
 guess.starts); with --robustness also the squat jump from each of three other guesses alone
 and at a finer mesh (issue: heights within 1 cm or the local optima reported).
 
-With --refine: only the squat jump by mesh continuation (15, 30, 60 intervals, each solved from
-the previous mesh's solution at Ipopt's barrier parameter 1e-4, as mesh.refine_from does).
+With --refine: only the squat jump by mesh continuation: 30 intervals as shipped (with its
+guess.starts), then 45 and 60, each solved from the previous mesh's solution at Ipopt's barrier
+parameter 1e-4, as mesh.refine_from does (issue: heights at two mesh sizes within 1 cm).
 
 Usage: python bench/jump.py [--out bench/jump.json] [--robustness] [--only squat_jump_2d] [--refine]
 """
@@ -33,8 +34,8 @@ VARIANTS = {
 }
 
 
-#: mesh continuation (--refine): intervals, each solved from the previous mesh's solution
-REFINE = (15, 30, 60)
+#: mesh continuation (--refine): intervals, the first as shipped, then each from the previous mesh's solution
+REFINE = (30, 45, 60)
 
 
 def solve(problem: str, overrides: dict, guess=None):
@@ -120,8 +121,10 @@ def refine(args) -> None:
           "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in REFINE:
-        r, sol = solve("squat_jump_2d", {"mesh.intervals": n, "mesh.refine_from": [], "guess.starts": {}}, guess)
-        r["variant"] = "default guess" if guess is None else f"{results[-1]['n_intervals']}-interval solution"
+        over = {"mesh.intervals": n, "mesh.refine_from": []} if guess is None else \
+            {"mesh.intervals": n, "mesh.refine_from": [], "guess.starts": {}}
+        r, sol = solve("squat_jump_2d", over, guess)
+        r["variant"] = "shipped starts" if guess is None else f"{results[-1]['n_intervals']}-interval solution"
         results.append(r)
         print(_row(f"{n} | {r['variant']}", r), flush=True)
         if not sol.success:
