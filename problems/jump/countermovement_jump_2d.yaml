@@ -3,8 +3,8 @@
 #   to upright standing.
 # Introduction: the planar 2D_gait model (10 coordinates, 18 muscles, heel and forefoot contact
 #   spheres per foot, lumbar torque actuator) starts at rest standing upright (all joint angles
-#   0, pelvis tilt free within +-0.1 rad, pelvis height free so the contact carries the body
-#   weight); the optimiser chooses the countermovement (how deep and how fast to squat) and the
+#   0, pelvis tilt free within +-0.1 rad, pelvis height free, and the contact carries exactly
+#   the body weight at t = 0: static_start); the optimiser chooses the countermovement (how deep and how fast to squat) and the
 #   push-off. The phase ends at take-off (free final time), when the vertical ground reaction
 #   has fallen to (almost) zero; the forefoot spheres stay on the ground until then. Left and
 #   right excitations are equal. Same as squat_jump_2d.yaml except the start and the missing

@@ -4,8 +4,8 @@
 # Introduction: the planar 2D_gait model (OpenSim Moco example, 10 coordinates, 18 muscles,
 #   heel and forefoot contact spheres per foot, a lumbar torque actuator) starts at rest in a
 #   static squat (hip 70 deg, knee -70 deg, ankle 25 deg, lumbar -20 deg, feet flat: pelvis
-#   tilt -25 deg, free within a few degrees so the feet settle; pelvis height free so the
-#   contact carries the body weight) and pushes off; the phase ends at take-off (free final
+#   tilt -25 deg, free within a few degrees so the feet settle; pelvis height free, and the
+#   contact carries exactly the body weight at t = 0: static_start) and pushes off; the phase ends at take-off (free final
 #   time), when the vertical ground reaction has fallen to (almost) zero; the CoM never moves
 #   down (no countermovement: that is the other problem, countermovement_jump_2d.yaml). The forefoot spheres
 #   stay on the ground until then (no hopping inside the push-off). Left and right excitations

@@ -64,6 +64,17 @@ def test_full_size_jumps(problem):
     for stage in report.get("continuation", []):  # mesh continuation: the finer mesh refines the coarse optimum
         assert stage["status"] == "success"
         assert abs(m["jump_height_m"] - stage["metrics"]["jump_height_m"]) < 0.01
+    if problem == "squat_jump_2d":  # mesh refinement (issue): 45 intervals from this optimum keep the height
+        from dataclasses import replace
+
+        from ocp.run import REFINE_MU_INIT
+
+        fine_spec = replace(spec, mesh=replace(spec.mesh, intervals=45))
+        fine = Run.build(fine_spec, print_level=0)
+        fine_sol = fine.solve(guess=sol, mu_init=REFINE_MU_INIT)
+        assert fine_sol.success, fine_sol.status
+        fine_height = summary(fine, fine_sol, 0.0)["metrics"]["jump_height_m"]
+        assert abs(fine_height - m["jump_height_m"]) < 0.01, (m["jump_height_m"], fine_height)  # measured 0.302, 0.300
 
 
 def test_two_phase_squat_jump_reaches_the_ballistic_apex():
