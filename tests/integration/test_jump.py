@@ -37,6 +37,9 @@ def test_squat_jump_solves_and_jumps(jump):
     grf = output_along(run, sol, "contact_force")[1]
     assert grf.min() >= -1.0  # N: the ground pushes, never pulls
     assert grf[-1] <= 5.0 + 1e-3  # take-off
+    body = run.problem.model.skeleton.spec
+    weight = sum(b.mass for b in body.bodies) * np.linalg.norm(body.gravity)
+    assert abs(grf[0] - weight) < 1e-3  # N: at rest, the ground carries the body weight (static_start)
     for name in sol.state_names:
         if name.endswith("/activation"):
             a = sol.get(name)
