@@ -82,9 +82,10 @@ def test_two_phase_squat_jump_reaches_the_ballistic_apex():
     phase (no contact model) ends at the apex, and the CoM height there equals the ballistic apex
     predicted at take-off by the push-off phase (Hermite–Simpson integrates the ballistic CoM
     exactly; 1 mm allows for the solver tolerance), and it is a real jump, more than 0.10 m above
-    standing. Measured with one BLAS thread: 262 iterations, 85 s; apex 1.100 m both ways; jump
-    height 0.147 m; take-off at 0.541 s, 1.20 m/s. (With two BLAS threads the same solve reached
-    another local optimum, 0.203 m, and the height bound was 0.15 m; docs/jump.md.)"""
+    standing. Measured with one BLAS thread and the static start: 316 iterations, 348 s; apex
+    1.0686 m predicted, 1.0687 m reached; jump height 0.115 m; take-off at 0.722 s, 0.91 m/s.
+    (Before the static start: 262 iterations, 0.147 m. With two BLAS threads the same solve
+    reached another local optimum, 0.203 m, and the height bound was 0.15 m; docs/jump.md.)"""
     from ocp.analysis.metrics import output_along
     from ocp.phased import PhasedRun
     from ocp.problem.phases import load_spec
