@@ -121,8 +121,7 @@ def refine(args) -> None:
           "take-off v (m/s) | take-off t (s) | peak GRF (BW) | peak hip JRF (BW) | peak knee JRF (BW) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in REFINE:
-        over = {"mesh.intervals": n, "mesh.refine_from": []} if guess is None else \
-            {"mesh.intervals": n, "mesh.refine_from": [], "guess.starts": {}}
+        over = {"mesh.intervals": n, "mesh.refine_from": [], **({} if guess is None else {"guess.starts": {}})}
         r, sol = solve("squat_jump_2d", over, guess)
         r["variant"] = "shipped starts" if guess is None else f"{results[-1]['n_intervals']}-interval solution"
         results.append(r)

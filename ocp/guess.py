@@ -47,6 +47,7 @@ def from_bounds(problem, nlp, linear: bool = False, settings: dict | None = None
     g = problem.spec.guess if settings is None else settings
     tf = g.get("final_time", tf)
     time = problem.spec.initial_time + (tf - problem.spec.initial_time) * s
+
     def matching(pattern, names):
         return [i for i, n in enumerate(names) if re.fullmatch(pattern, n)]
 
@@ -55,12 +56,14 @@ def from_bounds(problem, nlp, linear: bool = False, settings: dict | None = None
     for pattern, value in g.get("final", {}).items():  # guess-only end values (linear from the initial value)
         for i in matching(pattern, lay.state_names):
             X[i] = X[i, 0] + (value - X[i, 0]) * s
-    for point in g.get("via", []):  # guess-only intermediate values: piecewise linear through them
-        for pattern in point["values"]:
+    knots: dict[int, list[tuple[float, float]]] = {}  # guess-only intermediate values, per state
+    for point in g.get("via", []):
+        for pattern, value in point["values"].items():
             for i in matching(pattern, lay.state_names):
-                knots = sorted((p["at"], p["values"][pattern]) for p in g["via"] if pattern in p["values"])
-                ts, vs = zip(*knots)
-                X[i] = np.interp(s, (0.0, *ts, 1.0), (X[i, 0], *vs, X[i, -1]))
+                knots.setdefault(i, []).append((point["at"], value))
+    for i, ks in knots.items():  # piecewise linear: initial -> via values in time order -> final
+        ts, vs = zip(*sorted(ks))
+        X[i] = np.interp(s, (0.0, *ts, 1.0), (X[i, 0], *vs, X[i, -1]))
     for pattern, value in g.get("values", {}).items():  # constants
         for names, M in ((lay.state_names, X), (lay.control_names, U), (lay.algebraic_names, Z)):
             M[matching(pattern, names)] = value

@@ -408,12 +408,9 @@ def _guess(r: Reader, data: Any, at: str = "guess", keys: tuple[str, ...] | None
         r.fail(f"{at}.type", f"expected bounds, linear or run, got {describe(g.get('type'))}")
     if "final_time" in g:
         g["final_time"] = r.number(g["final_time"], f"{at}.final_time", "s", positive=True)
-    for key in ("initial", "final", "values"):  # {variable name or regex: value}
+    for key in ("initial", "final", "values"):
         if key in g:
-            if not isinstance(g[key], Mapping):
-                r.fail(f"{at}.{key}", f"expected a mapping of variable names or regexes to values, "
-                                      f"got {describe(g[key])}")
-            g[key] = {str(k): r.number(v, f"{at}.{key}.{k}", "SI units") for k, v in g[key].items()}
+            g[key] = _named_values(r, g[key], f"{at}.{key}")
     if "via" in g:  # [{at: fraction of the guess's duration, values: {state name or regex: value}}]
         if not isinstance(g["via"], (list, tuple)):
             r.fail(f"{at}.via", f"expected a list of {{at: fraction, values: mapping}}, got {describe(g['via'])}")
@@ -423,11 +420,7 @@ def _guess(r: Reader, data: Any, at: str = "guess", keys: tuple[str, ...] | None
             frac = r.number(point["at"], f"{at}.via[{k}].at", "fraction of the guess's duration")
             if not 0.0 < frac < 1.0:
                 r.fail(f"{at}.via[{k}].at", f"expected a fraction of the guess's duration in (0, 1), got {frac}")
-            if not isinstance(point["values"], Mapping):
-                r.fail(f"{at}.via[{k}].values", f"expected a mapping of state names or regexes to values, "
-                                                f"got {describe(point['values'])}")
-            via.append({"at": frac, "values": {str(n): r.number(v, f"{at}.via[{k}].values.{n}", "SI units")
-                                               for n, v in point["values"].items()}})
+            via.append({"at": frac, "values": _named_values(r, point["values"], f"{at}.via[{k}].values")})
         g["via"] = via
     if g.get("speeds", "given") not in ("given", "from_coordinates"):
         r.fail(f"{at}.speeds", f"expected given or from_coordinates, got {describe(g.get('speeds'))}")
@@ -441,6 +434,13 @@ def _guess(r: Reader, data: Any, at: str = "guess", keys: tuple[str, ...] | None
     if "starts" in g:
         g["starts"] = _starts(r, g)
     return g
+
+
+def _named_values(r: Reader, data: Any, key: str) -> dict[str, float]:
+    """A guess's {variable name or regex: value} mapping, validated (values in SI units)."""
+    if not isinstance(data, Mapping):
+        r.fail(key, f"expected a mapping of variable names or regexes to values, got {describe(data)}")
+    return {str(k): r.number(v, f"{key}.{k}", "SI units") for k, v in data.items()}
 
 
 def _starts(r: Reader, g: dict) -> dict[str, dict]:

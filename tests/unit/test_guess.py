@@ -64,6 +64,18 @@ def test_guess_via_points_make_the_state_guess_piecewise_linear():
     np.testing.assert_allclose(g.get("/q/ankle_angle_r"), ankle_final * s, atol=1e-12)
 
 
+def test_guess_via_values_of_one_state_from_several_patterns_combine():
+    """Via values given for the same state through different patterns all shape its guess."""
+    over = {"mesh.intervals": 8, "mesh.refine_from": [], "guess.starts": {}, "guess.speeds": "given",
+            "guess.via": [{"at": 0.25, "values": {"/q/knee_angle_.*": -1.0}},
+                          {"at": 0.5, "values": {"/q/knee_angle_r": -0.5}}]}
+    g = Run.build(load_problem_spec(ROOT / "problems/jump/countermovement_jump_2d.yaml", over),
+                  print_level=0).default_guess()
+    s = (g.time - g.time[0]) / (g.time[-1] - g.time[0])
+    np.testing.assert_allclose(g.get("/q/knee_angle_r"), np.interp(s, [0, 0.25, 0.5, 1], [0, -1, -0.5, 0]), atol=1e-12)
+    np.testing.assert_allclose(g.get("/q/knee_angle_l"), np.interp(s, [0, 0.25, 1], [0, -1, 0]), atol=1e-12)
+
+
 def test_guess_via_errors_name_the_key(tmp_path):
     import pytest
 
