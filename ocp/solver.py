@@ -132,6 +132,31 @@ def single_threaded_linear_algebra() -> bool:
     return True
 
 
+#: glibc ``mallopt``'s ``M_TOP_PAD`` (malloc.h) and the value sinew sets (bytes).
+_M_TOP_PAD = -2
+MALLOC_TOP_PAD = 256 * 2**20
+
+
+@functools.cache
+def keep_freed_memory() -> bool:
+    """Tell glibc's allocator to keep 256 MiB of free memory at the top of its heap (``M_TOP_PAD``;
+    the default is 128 KiB) instead of giving it back to the kernel. Returns False where there
+    is no glibc (macOS, musl), which is harmless.
+
+    Why: MUMPS allocates and frees its factorization workspace (about 20 MB for the squat jump's
+    KKT matrix) at every factorization, two to three times per Ipopt iteration. With glibc's
+    default the freed heap top was returned to the kernel each time, and the next factorization
+    faulted it in again as fresh zeroed pages: 2.5 s of the 30-interval squat jump's 28.3 s in
+    Ipopt were system time, and with the pad they are 0.01 s (docs/performance.md, "Memory
+    allocation"). The arithmetic is unchanged, and so are the iterates. The cost is that the
+    process keeps up to 256 MiB more memory than it uses."""
+    try:
+        mallopt = ctypes.CDLL("libc.so.6").mallopt
+    except (OSError, AttributeError):
+        return False
+    return mallopt(_M_TOP_PAD, MALLOC_TOP_PAD) == 1
+
+
 def casadi_openblas() -> ctypes.CDLL | None:
     """CasADi's bundled OpenBLAS as loaded by its MUMPS (the file named by the library's soname;
     the wheel also ships identical copies under other names, which would be separate instances)."""
@@ -151,6 +176,7 @@ class Solver:
 
     def __init__(self, nlp: NLP, settings: IpoptSettings | None = None, progress: bool = False):
         single_threaded_linear_algebra()
+        keep_freed_memory()
         self.nlp = nlp
         self.settings = settings or IpoptSettings()
         self.progress = ProgressPrinter(nlp) if progress else None
