@@ -23,13 +23,14 @@ sys.path.insert(0, str(ROOT))
 
 PROBLEMS = ("squat_jump_2d", "countermovement_jump_2d")
 #: the squat jump from other guesses (--set overrides) and at a finer mesh
+_STRAIGHT = {"/q/pelvis_tilt": 0.0, "/q/hip_flexion_.*": 0.0, "/q/knee_angle_.*": 0.0, "/q/ankle_angle_.*": -0.3,
+             "/q/lumbar": 0.0}  # an upright, plantar-flexed take-off pose (the own guess keeps the knees at -20 deg)
 VARIANTS = {
     "own guess alone": {},  # the measure: the default guess at the shipped mesh, one start
-    "activations 0.3": {"guess.values": {"/muscle/.*/activation": 0.3, "/control/.*/excitation": 0.3}},
-    "take-off guess 0.3 s": {"guess.final_time": 0.3},
-    "take-off guess 0.6 s, knees to -20 deg": {"guess.final_time": 0.6, "guess.final": {
-        "/q/pelvis_tilt": 0.0, "/q/hip_flexion_.*": 0.0, "/q/knee_angle_.*": -0.35, "/q/ankle_angle_.*": -0.3,
-        "/q/lumbar": 0.0}},
+    "take-off guess 0.4 s, knees straight": {"guess.final_time": 0.4, "guess.final": _STRAIGHT},
+    "activations 0.3": {"guess.final_time": 0.4, "guess.final": _STRAIGHT,
+                        "guess.values": {"/muscle/.*/activation": 0.3, "/control/.*/excitation": 0.3}},
+    "take-off guess 0.3 s, knees straight": {"guess.final_time": 0.3, "guess.final": _STRAIGHT},
     "45 mesh intervals": {"mesh.intervals": 45},
 }
 

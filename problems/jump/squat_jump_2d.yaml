@@ -9,10 +9,11 @@
 #   time), when the vertical ground reaction has fallen to (almost) zero; the CoM never moves
 #   down (no countermovement: that is the other problem, countermovement_jump_2d.yaml). The forefoot spheres
 #   stay on the ground until then (no hopping inside the push-off). Left and right excitations
-#   are equal. The guess is built automatically: a linear extension from the squat towards an
-#   upright, plantar-flexed take-off pose with the feet kept on the ground (see guess:). The
-#   problem has many local optima, so it is also solved from two other guesses (guess.starts)
-#   and the highest jump is the answer; summary.json lists all three (docs/jump.md).
+#   are equal. The guess is built automatically: a linear extension over 0.6 s from the squat
+#   towards a plantar-flexed take-off pose, knees still bent 20 deg, with the feet kept on the
+#   ground (see guess:). The problem has many local optima, so it is also solved from two
+#   other guesses (guess.starts) and the highest jump is the answer; summary.json lists all
+#   three (docs/jump.md).
 # States: /q/* and /qdot/* of the 10 coordinates (rad, m; rad/s, m/s),
 #   /muscle/<m>/activation (-) and /muscle/<m>/tendon_force (normalized, -) of the 18 muscles.
 # Controls: /control/<m>/excitation (-), /control/<m>/tendon_force_derivative (1/s),
@@ -59,12 +60,13 @@ metrics: [jump]
 solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1500, compile: true}   # per-point derivatives as C, compiled once (docs/performance.md)
 guess:
   type: linear
-  final_time: 0.4
-  final: {/q/pelvis_tilt: 0.0, "/q/hip_flexion_.*": 0.0, "/q/knee_angle_.*": 0.0, "/q/ankle_angle_.*": -0.3,
+  final_time: 0.6
+  final: {/q/pelvis_tilt: 0.0, "/q/hip_flexion_.*": 0.0, "/q/knee_angle_.*": -0.35, "/q/ankle_angle_.*": -0.3,
           /q/lumbar: 0.0}
   values: {"/muscle/.*/activation": 0.1, "/control/.*/excitation": 0.1}
   ground_contact: {vertical: /q/pelvis_ty, horizontal: /q/pelvis_tx, anchor: contactFront_r, penetration: 0.009}
   speeds: from_coordinates
   starts:   # the problem has many local optima: also solve from these guesses, keep the highest jump (docs/jump.md)
-    activations 0.3: {values: {"/muscle/.*/activation": 0.3, "/control/.*/excitation": 0.3}}
-    late take-off, knees to -20 deg: {final_time: 0.6, final: {"/q/knee_angle_.*": -0.35}}
+    take-off at 0.4 s, knees straight: {final_time: 0.4, final: {"/q/knee_angle_.*": 0.0}}
+    activations 0.3: {final_time: 0.4, final: {"/q/knee_angle_.*": 0.0},
+                      values: {"/muscle/.*/activation": 0.3, "/control/.*/excitation": 0.3}}

@@ -61,9 +61,11 @@ def test_resimulated_excitations_follow_the_collocated_motion(jump):
     dynamics: only excitations and the lumbar control are inputs) under the interpolated optimal
     controls over one mesh interval; the coordinates reach the next
     node's collocated values (rad or m). Measured at 15 intervals, with the body weight
-    on the ground at t = 0 (`static_start`): median 0.023, max 0.072 (at 20 intervals 0.010 and
-    0.049; before `static_start`, at 15, 0.007 and 0.05). The error is the collocation error of
-    the stiff contact on this coarse mesh; the median bound was 0.02 before `static_start`."""
+    on the ground at t = 0 (`static_start`), from the guess taking off at 0.6 s (88 iterations,
+    0.238 m): median 0.021, max 0.044 (from the earlier guess taking off at 0.4 s: 0.023 and
+    0.072; at 20 intervals 0.010 and 0.049; before `static_start`, at 15, 0.007 and 0.05). The
+    error is the collocation error of the stiff contact on this coarse mesh; the median bound
+    was 0.02 before `static_start`."""
     _, sol, _ = jump
     explicit = build_problem(load_problem_spec(PROBLEM, {"mesh.intervals": INTERVALS, "mesh.refine_from": [],
                                                          "dynamics.mode": "explicit",
