@@ -23,7 +23,7 @@ def ipopt_settings(s, output_file: str | None = None, print_level: int | None = 
     return IpoptSettings(tolerance=s.tolerance, constraint_tolerance=s.constraint_tolerance,
                          max_iterations=s.max_iterations, max_wall_time=s.max_wall_time,
                          linear_solver=s.linear_solver, hessian=s.hessian, expand=s.expand,
-                         compile=s.compile, derivatives=derivatives,
+                         compile=s.compile, derivatives=derivatives, objective_scale=s.objective_scale,
                          print_level=s.print_level if print_level is None else print_level, output_file=output_file)
 
 

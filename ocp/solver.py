@@ -64,6 +64,10 @@ class IpoptSettings:
         Only the first solve pays for the compilation.
     output_file : str or None
         Also write Ipopt's log (print level 5) here.
+    objective_scale : float
+        Ipopt's ``obj_scaling_factor`` (-): Ipopt minimises the objective times this (on top of
+        its own gradient-based scaling). It changes the iterates, not the problem; reported
+        objectives are unscaled.
     """
 
     tolerance: float = 1e-6
@@ -77,6 +81,7 @@ class IpoptSettings:
     derivatives: str = "whole"
     compile: bool = False
     output_file: str | None = None
+    objective_scale: float = 1.0
 
     def ipopt_options(self, warm_start: bool = False, mu_init: float | None = None) -> dict:
         """Ipopt's options; `mu_init`: start with this barrier parameter and (almost) no push away
@@ -87,6 +92,8 @@ class IpoptSettings:
                 "linear_solver": self.linear_solver, "print_level": self.print_level,
                 "hessian_approximation": "exact" if self.hessian == "exact" else "limited-memory",
                 "sb": "yes"}
+        if self.objective_scale != 1.0:
+            opts["obj_scaling_factor"] = self.objective_scale
         if self.output_file:
             opts.update({"output_file": self.output_file, "file_print_level": 5})
         if mu_init is not None:

@@ -164,6 +164,7 @@ class SolverSpec:
     threads: int = 1     # threads evaluating the per-point Functions over the grid (per_point, expand: false)
     compile: bool = False  # per-point derivatives (or the whole NLP) as C, compiled once; see IpoptSettings
     derivatives: str = "auto"  # auto (per_point, whole for phased problems) | whole | per_point (ocp.derivatives)
+    objective_scale: float = 1.0  # Ipopt's obj_scaling_factor: the objective as Ipopt sees it is multiplied by this
 
 
 @dataclass(frozen=True)
@@ -557,10 +558,10 @@ def _density(r: Reader, data: Any) -> tuple[tuple[float, float], ...]:
 def _solver(r: Reader, data: Any) -> SolverSpec:
     d = r.mapping(data, "solver", ("tolerance", "constraint_tolerance", "max_iterations", "max_wall_time",
                                    "linear_solver", "hessian", "print_level", "expand", "threads", "compile",
-                                   "derivatives"))
+                                   "derivatives", "objective_scale"))
     base = SolverSpec()
     kw: dict[str, Any] = {}
-    for k in ("tolerance", "constraint_tolerance", "max_wall_time"):
+    for k in ("tolerance", "constraint_tolerance", "max_wall_time", "objective_scale"):
         if k in d:
             kw[k] = r.number(d[k], f"solver.{k}", "s" if k == "max_wall_time" else "(-)", positive=True)
     for k in ("max_iterations", "print_level", "threads"):

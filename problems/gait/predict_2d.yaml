@@ -53,7 +53,8 @@ metrics: [gait]
 references:             # plotted against in the stride figures (not tracked)
   coordinates: ../../models/opensim/data/referenceCoordinates.sto
   grf: ../../models/opensim/data/referenceGRF.sto
-solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000, compile: true}   # per-point derivatives as C, compiled once (docs/performance.md)
+solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1000, compile: true,   # per-point derivatives as C, compiled once (docs/performance.md)
+         objective_scale: 5}   # Ipopt weighs the effort 5x against the constraints: 310 instead of 688 iterations and a lower optimum (docs/gait.md)
 guess:                  # midpoints of the bounds, walking forward, with the feet put on the ground
   type: bounds          # (docs/problem_yaml.md); a guess must move forward: the effort is divided by the displacement
   final: {/q/pelvis_tx: 0.9}

@@ -297,3 +297,18 @@ def test_multiple_starts_none_converged_is_a_failure(tmp_path):
     assert [(s["start"], s["status"], s["chosen"]) for s in info["starts"]] == [
         ("problem guess", "failed", True), ("slow", "failed", False)]
     assert info["objective"] == info["starts"][0]["objective"]
+
+
+def test_objective_scale_changes_ipopts_view_not_the_answer():
+    """solver.objective_scale is Ipopt's obj_scaling_factor: the same optimum (to the
+    tolerance), and the objective reported unscaled."""
+    _, plain = solve(**{"mesh.intervals": 20})
+    run, scaled = solve(**{"mesh.intervals": 20, "solver.objective_scale": 10.0})
+    assert run.solver.settings.ipopt_options()["obj_scaling_factor"] == 10.0
+    assert plain.success and scaled.success
+    assert scaled.objective == pytest.approx(plain.objective, rel=1e-5)
+    assert sum(scaled.objective_terms.values()) == pytest.approx(scaled.objective, rel=1e-12)
+    from ocp.errors import InputError
+
+    with pytest.raises(InputError, match="solver.objective_scale"):
+        load_problem_spec(SWING, {**FIXED, "solver.objective_scale": 0})
