@@ -153,8 +153,8 @@ def keep_freed_memory() -> bool:
     Why: MUMPS allocates and frees its factorization workspace (about 20 MB for the squat jump's
     KKT matrix) at every factorization, two to three times per Ipopt iteration. With glibc's
     default the freed heap top was returned to the kernel each time, and the next factorization
-    faulted it in again as fresh zeroed pages: 2.5 s of the 30-interval squat jump's 28.3 s in
-    Ipopt were system time, and with the pad they are 0.01 s (docs/performance.md, "Memory
+    faulted it in again as fresh zeroed pages: 2.7 s of the 30-interval squat jump's 29.2 s in
+    Ipopt were system time, and with the pad they are 0.04 s (docs/performance.md, "Memory
     allocation"). The arithmetic is unchanged, and so are the iterates. The cost is that the
     process keeps up to 256 MiB more memory than it uses."""
     try:

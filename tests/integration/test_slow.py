@@ -46,8 +46,8 @@ def test_full_size_jumps(problem):
     """The shipped jumps as `sinew solve` runs them, from their automatic guesses, on 30
     intervals, elastic tendons, starting with the body weight on the ground: each from its own
     guess and its guess.starts, keeping the lowest objective (measured: squat jump 0.302, 0.189
-    and 0.211 m, so 0.302 m from its own guess, take-off 2.13 m/s; countermovement jump 0.254 and 0.269 m, so
-    0.269 m, 2.14 m/s)."""
+    and 0.211 m, so 0.302 m from its own guess, take-off 2.13 m/s; countermovement jump 0.254
+    and 0.269 m, so 0.269 m, 2.14 m/s)."""
     from ocp.run import solve_continued, summary
 
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")

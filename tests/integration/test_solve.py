@@ -9,6 +9,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.interpolate import interp1d
 
+from ocp.errors import InputError
 from ocp.problem.spec import load_problem_spec
 from ocp.run import Run
 
@@ -308,7 +309,5 @@ def test_objective_scale_changes_ipopts_view_not_the_answer():
     assert plain.success and scaled.success
     assert scaled.objective == pytest.approx(plain.objective, rel=1e-5)
     assert sum(scaled.objective_terms.values()) == pytest.approx(scaled.objective, rel=1e-12)
-    from ocp.errors import InputError
-
     with pytest.raises(InputError, match="solver.objective_scale"):
         load_problem_spec(SWING, {**FIXED, "solver.objective_scale": 0})

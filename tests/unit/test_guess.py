@@ -1,10 +1,13 @@
 """Automatic guesses: feet on the ground (ground_contact) and consistent speeds."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from ocp.errors import InputError
 from ocp.problem.spec import load_problem_spec
 from ocp.run import Run
 
@@ -76,12 +79,9 @@ def test_guess_via_values_of_one_state_from_several_patterns_combine():
     np.testing.assert_allclose(g.get("/q/knee_angle_l"), np.interp(s, [0, 0.25, 1], [0, -1, 0]), atol=1e-12)
 
 
-def test_guess_via_errors_name_the_key(tmp_path):
-    import pytest
-
-    from ocp.errors import InputError
+def test_guess_via_errors_name_the_key():
     for via, key in (({"at": 0.5}, "guess.via"), ([{"at": 1.5, "values": {}}], "guess.via[0].at"),
                      ([{"values": {}}], "guess.via[0].at"), ([{"at": 0.5, "values": {"/q/lumbar": "x"}}],
                                                              "guess.via[0].values./q/lumbar")):
-        with pytest.raises(InputError, match=key.replace("[", r"\[").replace("]", r"\]")):
+        with pytest.raises(InputError, match=re.escape(key)):
             load_problem_spec(ROOT / "problems/jump/countermovement_jump_2d.yaml", {"guess.via": via})
