@@ -5,10 +5,15 @@ speeds), every muscle's muscle–tendon length (``Muscle::getLength``), lengthen
 (``getLengtheningSpeed``) and moment arm about every coordinate (``computeMomentArm``) is
 compared with sinew's ``MusclePaths``. The tolerance is 1e-4 m (0.1 mm) for lengths and moment
 arms, except for the muscles listed in the deviation table of ``docs/paths.md``, whose documented
-bounds are asserted (and must stay below 2 mm, except the two rows where OpenSim's own result is
-inconsistent; those are backed by single-wrap comparisons below). Speeds must agree within the
-moment-arm bound times the 1-norm of the speeds.
+bounds are asserted (and must stay below 2 mm, except the row where OpenSim's constrained-ellipsoid
+rule differs from sinew's). Speeds must agree within the moment-arm bound times the 1-norm of the
+speeds.
 
+* Muscles with several PathWraps (arm26 TRIlong, squatToStand med_gas_r): OpenSim 4.6's
+  ``getLength`` measures their straight parts between stale wrap-point locations (a cache it does
+  not invalidate; ``test_opensim_getlength_uses_stale_wrap_points``), so they are compared with
+  the length of OpenSim's own path (``getCurrentPath``, wrap points at their current locations),
+  its moment arms by central differences of that length, and speeds from those.
 * Poses within a ConditionalPathPoint's switch band (``CONDITIONAL_WIDTH`` of a range end) are
   resampled: there OpenSim's length jumps and sinew's smooth gate deliberately differs;
   ``test_conditional_switch_band`` checks that band against its bound.
@@ -46,6 +51,7 @@ from ocp.model.paths import (
     CONDITIONAL_TOLERANCE,
     CONDITIONAL_WIDTH,
     MusclePaths,
+    _intersects,
     fit_polynomial_paths,
     muscle_parameters,
 )
@@ -57,21 +63,54 @@ ROOT = Path(__file__).resolve().parents[2]
 MODELS = ["2D_gait", "gait10dof18musc", "arm26", "squatToStand_3dof9musc"]
 N_POSES = 25
 TOL = 1e-4  # m, lengths and moment arms
-#: Muscles whose deviation from OpenSim comes from OpenSim's own multi-wrap / ellipsoid algorithm
-#: (documented in docs/paths.md, allowed above 2 mm, and checked wrap by wrap below).
-OPENSIM_ALGORITHM = {("arm26", "TRIlong"), ("squatToStand_3dof9musc", "med_gas_r")}
-#: (label, model, muscle, path wraps to keep): single-wrap variants of those muscles.
+FD_STEP = 1e-6  # rad or m, central differences of OpenSim's path length
+#: Muscles whose deviation from OpenSim comes from OpenSim's own ellipsoid algorithm
+#: (documented in docs/paths.md, allowed above 2 mm).
+OPENSIM_ALGORITHM = {("arm26", "TRIlong")}
+#: (label, model, muscle, path wraps to keep): single-wrap variants of the two-wrap muscle med_gas_r.
 SINGLE_WRAPS = [("squat_shank", "squatToStand_3dof9musc", "med_gas_r", ["pathwrap"]),
                 ("squat_condyles", "squatToStand_3dof9musc", "med_gas_r", ["pathwrap_0"])]
 
 # Reads {"jobs": [{"name", "path", "poses": [{"q", "v", "activation"?}], "enforce_constraints",
-# "compliant_tendons"}]} on stdin; prints {"version", "models": {name: [per pose results]}}.
+# "compliant_tendons", "muscles"?, "lengths_only"?}]} on stdin; prints {"version", "models": {name:
+# [per pose results]}}. "path_length" is the length of OpenSim's own path (getCurrentPath) with every
+# wrap point at its current location; "length" is getLength.
 OPENSIM_SCRIPT = textwrap.dedent(
     r"""
     import json, sys
     import opensim as osim
 
     osim.Logger.setLevelString("off")
+
+
+    def current_path_length(muscle, state, cached=False):
+        # The length of the path OpenSim computed (getCurrentPath: its points, with the wrap
+        # points' tangent locations and wrap lengths), with every PathWrapPoint at its current
+        # location: parent frame's transform times getLocation; with cached=True at its
+        # getLocationInGround, as getLength measures it. Point caches getLocationInGround and
+        # PathWrapPoint::setLocation does not invalidate that cache, so with several wraps the
+        # two differ (docs/paths.md).
+        points = osim.GeometryPath.safeDownCast(muscle.getPath()).getCurrentPath(state)
+        where, objects, arcs = [], [], []
+        for i in range(points.getSize()):
+            p = points.get(i)
+            w = osim.PathWrapPoint.safeDownCast(p)
+            if w is None or cached:
+                x = p.getLocationInGround(state)
+            else:
+                x = p.getParentFrame().getTransformInGround(state).shiftFrameStationToBase(p.getLocation(state))
+            where.append([x.get(k) for k in range(3)])
+            objects.append(None if w is None else w.getWrapObject().getName())
+            arcs.append(0.0 if w is None else w.getWrapLength(state))
+        total = 0.0
+        for i in range(1, len(where)):
+            if objects[i] is not None and objects[i] == objects[i - 1]:
+                total += arcs[i]
+            else:
+                total += sum((a - b) ** 2 for a, b in zip(where[i], where[i - 1])) ** 0.5
+        return total
+
+
     request = json.load(sys.stdin)
     out = {"version": osim.GetVersion(), "models": {}}
     for job in request["jobs"]:
@@ -92,10 +131,16 @@ OPENSIM_SCRIPT = textwrap.dedent(
                 c.setValue(state, pose["q"][c.getName()], False)
                 c.setSpeedValue(state, pose["v"].get(c.getName(), 0.0))
             model.realizeVelocity(state)
-            r = {"length": {}, "speed": {}, "moment_arm": {}}
+            r = {"length": {}, "speed": {}, "moment_arm": {}, "path_length": {}, "cached_path_length": {}}
             for m in muscles:
                 n = m.getName()
+                if "muscles" in job and n not in job["muscles"]:
+                    continue
                 r["length"][n] = m.getLength(state)
+                r["path_length"][n] = current_path_length(m, state)
+                r["cached_path_length"][n] = current_path_length(m, state, cached=True)
+                if job.get("lengths_only"):
+                    continue
                 r["speed"][n] = m.getLengtheningSpeed(state)
                 r["moment_arm"][n] = {c.getName(): m.computeMomentArm(state, c) for c in coords}
             if "activation" in pose:
@@ -230,24 +275,64 @@ def build_reference(tmp: Path) -> dict:
         job_poses.append({"q": qd, "v": vd, "activation": dict(zip(paths.names, a.tolist()))})
     jobs.append({"name": "equilibrium", "path": str(cases["2D_gait"]), "poses": job_poses,
                  "compliant_tendons": True})
+    # Multi-wrap muscles: OpenSim's own length at q ± h along each generalized coordinate, for
+    # moment arms -dl/dq of its path (see _deviations).
+    for name in MODELS:
+        spec, paths, poses = built[name]
+        muscles = _multi_wrap_muscles(spec)
+        if muscles:
+            job_poses = []
+            for q, _ in poses:
+                for j in range(paths.n_q):
+                    for sign in (1, -1):
+                        qq = q.copy()
+                        qq[j] += sign * FD_STEP
+                        job_poses.append({"q": _opensim_values(paths, qq, np.zeros(paths.n_q))[0], "v": {}})
+            jobs.append({"name": f"{name}/fd", "path": str(cases[name]), "poses": job_poses, "muscles": muscles,
+                         "lengths_only": True, "enforce_constraints": bool(spec.couplers)})
     out = opensim_json(OPENSIM_SCRIPT, {"jobs": jobs}, timeout=600)
     return {"version": out["version"], "built": built, "osim": out["models"], "states": states}
 
 
+def _multi_wrap_muscles(spec) -> list[str]:
+    """Muscles with several PathWraps: OpenSim's getLength is not the length of its own path there."""
+    return [m.name for m in spec.muscles if len(m.wraps) > 1]
+
+
+def _path_moment_arms(reference, name: str, pose: int, muscle: str) -> np.ndarray:
+    """-dl/dq (m, per generalized coordinate) of OpenSim's own path length, central differences."""
+    n_q = reference["built"][name][1].n_q
+    fd = reference["osim"][f"{name}/fd"][2 * n_q * pose:2 * n_q * (pose + 1)]
+    return np.array([-(fd[2 * j]["path_length"][muscle] - fd[2 * j + 1]["path_length"][muscle]) / (2 * FD_STEP)
+                     for j in range(n_q)])
+
+
 def _deviations(reference, name: str) -> dict[str, dict[str, float]]:
-    """Per muscle: max |length error| (m), |moment arm error| (m), |speed error| / ||v||_1."""
-    _, paths, poses = reference["built"][name]
+    """Per muscle: max |length error| (m), |moment arm error| (m), |speed error| / ||v||_1.
+
+    OpenSim's reference is ``getLength``, ``computeMomentArm`` and ``getLengtheningSpeed``, except
+    for muscles with several PathWraps (models in ``MODELS``): there ``getLength`` adds distances
+    between stale wrap-point locations (docs/paths.md), so the reference is the length of
+    OpenSim's own path (``path_length``), its moment arms -dl/dq by central differences of that
+    length and its speed -(dl/dq)·v."""
+    spec, paths, poses = reference["built"][name]
+    multi = _multi_wrap_muscles(spec) if name in MODELS else []
     out = {m: {"length": 0.0, "moment_arm": 0.0, "speed": 0.0} for m in paths.names}
-    for (q, v), r in zip(poses, reference["osim"][name]):
+    for k, ((q, v), r) in enumerate(zip(poses, reference["osim"][name])):
         L = np.array(paths.lengths(q)).ravel()
         V = np.array(paths.speeds(q, v)).ravel()
         R = np.array(paths.moment_arms(q))
         for i, m in enumerate(paths.names):
+            if m in multi:
+                length, arms = r["path_length"][m], _path_moment_arms(reference, name, k, m)
+                speed = -float(arms @ v)
+            else:
+                length, speed = r["length"][m], r["speed"][m]
+                arms = np.array([r["moment_arm"][m][c] for c in paths.coordinate_names])
             d = out[m]
-            d["length"] = max(d["length"], abs(L[i] - r["length"][m]))
-            d["speed"] = max(d["speed"], abs(V[i] - r["speed"][m]) / np.abs(v).sum())
-            d["moment_arm"] = max(d["moment_arm"], max(abs(R[i, j] - r["moment_arm"][m][c])
-                                                       for j, c in enumerate(paths.coordinate_names)))
+            d["length"] = max(d["length"], abs(L[i] - length))
+            d["speed"] = max(d["speed"], abs(V[i] - speed) / np.abs(v).sum())
+            d["moment_arm"] = max(d["moment_arm"], float(np.abs(R[i] - arms).max()))
     return out
 
 
@@ -292,17 +377,43 @@ def test_documented_deviations_are_current(reference):
 @needs_opensim
 @pytest.mark.parametrize("label", [s[0] for s in SINGLE_WRAPS])
 def test_single_wraps_match_opensim(reference, label):
-    """The muscles whose OpenSim multi-wrap result is inconsistent agree wrap by wrap."""
+    """The two-wrap muscle med_gas_r agrees wrap by wrap (one PathWrap at a time) as well."""
     muscle = next(m for lbl, _, m, _ in SINGLE_WRAPS if lbl == label)
     d = _deviations(reference, label)[muscle]
     assert d["length"] < TOL and d["moment_arm"] < 1e-3, d
 
 
 @needs_opensim
-def test_opensim_two_wrap_path_is_not_taut(reference):
-    """A taut path over two obstacles is at least as long as over either one. sinew's is; OpenSim's
-    med_gas_r over both cylinders is shorter than its own path over one of them at some poses (its
-    iteration stops when the length changes by < 0.5 mm), which is the documented deviation."""
+def test_opensim_getlength_uses_stale_wrap_points(reference):
+    """OpenSim 4.6's getLength is the length of its own path (getCurrentPath, wrap points at their
+    current locations) for every muscle with at most one PathWrap, to round-off. With several
+    PathWraps it is not: GeometryPath adds distances between ``getLocationInGround`` of the wrap
+    points, which ``Point`` caches, and ``PathWrapPoint::setLocation`` does not invalidate that
+    cache, so the second and later passes of its wrap iteration are measured from the first
+    pass's tangent points. If a new OpenSim fixes this, the multi-wrap branch below fails: then
+    compare those muscles with getLength again (``_deviations``)."""
+    for model in MODELS:
+        spec, paths, poses = reference["built"][model]
+        multi = _multi_wrap_muscles(spec)
+        worst = {m: max(abs(r["length"][m] - r["path_length"][m]) for r in reference["osim"][model])
+                 for m in paths.names}
+        # getLength is exactly the path measured with the cached ground locations
+        assert max(abs(r["length"][m] - r["cached_path_length"][m]) for r in reference["osim"][model]
+                   for m in paths.names) < 1e-12, model
+        for m, gap in worst.items():
+            if m in multi:
+                assert gap > 1e-3, (model, m, gap)
+            else:
+                assert gap < 1e-12, (model, m, gap)
+    assert sorted(m for model in MODELS for m in _multi_wrap_muscles(reference["built"][model][0])) == [
+        "TRIlong", "med_gas_r"]
+
+
+@needs_opensim
+def test_two_wrap_paths_are_taut(reference):
+    """A taut path over two obstacles is at least as long as over either one. sinew's med_gas_r
+    is, and so is OpenSim's own path (``path_length``); OpenSim's getLength is shorter than its
+    path over one of the cylinders alone at some poses (the stale wrap points above)."""
     _, paths, poses = reference["built"]["squatToStand_3dof9musc"]
     i = paths.names.index("med_gas_r")
     shorter = 0
@@ -314,9 +425,82 @@ def test_opensim_two_wrap_path_is_not_taut(reference):
             singles.append((float(np.array(single_paths.lengths(q)).ravel()[i]),
                             reference["osim"][label][k]["length"]["med_gas_r"]))
         assert sinew >= max(s for s, _ in singles) - 1e-9
-        both = reference["osim"]["squatToStand_3dof9musc"][k]["length"]["med_gas_r"]
-        shorter += both < max(o for _, o in singles) - 1e-3
+        both = reference["osim"]["squatToStand_3dof9musc"][k]
+        # (OpenSim's single-cylinder paths are themselves up to 0.011 mm off the exact ones)
+        assert both["path_length"]["med_gas_r"] >= max(o for _, o in singles) - 2e-5
+        shorter += both["length"]["med_gas_r"] < max(o for _, o in singles) - 1e-3
     assert shorter > 0
+
+
+def _replay_opensim_wraps(paths: MusclePaths, muscle: str, q: np.ndarray, stale: bool) -> float:
+    """Length (m) from a replay of OpenSim's ``GeometryPath::applyWrapObjects`` with sinew's
+    single-wrap geometry: passes over the PathWraps in file order, each removed and re-applied to
+    the current path, on the first segment its straight line intersects (else the wrapped one it
+    lengthens least), until the length changes by < 0.5 mm (at most 8 passes). With ``stale`` the
+    straight parts are measured as getLength does: from each wrap point's first location."""
+    m = paths.muscles[paths.names.index(muscle)]
+    poses = paths._numeric_poses(q)
+    a, b = ca.SX.sym("a", 3), ca.SX.sym("b", 3)
+    wraps = []
+    for w in m.wraps:
+        wrap = paths.wrap_objects[w.wrap_object]
+        length, weight, T1, T2 = paths._wrap_segment(wrap, a, b)
+        wraps.append((wrap, paths._numeric_wrap_frame(wrap, poses), ca.Function("w", [a, b], [length, weight, T1, T2])))
+    first: dict = {}
+
+    def where(point):  # (location, wrap index or None, arc before it, 1 | 2)
+        if point[1] is None or not stale:
+            return point[0]
+        return first.setdefault((point[1], point[3]), point[0])
+
+    path = [(paths._numeric_point(p, q, poses), None, 0.0, 0) for p in m.path_points]
+    last = np.inf
+    for _ in range(8):
+        for k, (wrap, (o, R), f) in enumerate(wraps):
+            path = [p for p in path if p[1] != k]
+            best, least = None, np.inf
+            for j in range(len(path) - 1):
+                p1, p2 = path[j], path[j + 1]
+                if p1[1] is not None and p1[1] == p2[1]:
+                    continue
+                local = [R.T @ (p[0] - o) for p in (p1, p2)]
+                length, weight, T1, T2 = (np.array(x).ravel() for x in f(*local))
+                if weight[0] < 0.5:
+                    continue
+                T1, T2 = o + R @ T1, o + R @ T2
+                arc = length[0] - np.linalg.norm(p1[0] - T1) - np.linalg.norm(T2 - p2[0])
+                change = (np.linalg.norm(where(p1) - T1) + arc + np.linalg.norm(T2 - where(p2))
+                          - np.linalg.norm(where(p1) - where(p2)))
+                if _intersects(wrap, *local):
+                    best = (j, T1, T2, arc)
+                    break
+                if change < least:
+                    best, least = (j, T1, T2, arc), change
+            if best is not None:
+                j, T1, T2, arc = best
+                path = path[:j + 1] + [(T1, k, 0.0, 1), (T2, k, arc, 2)] + path[j + 1:]
+        total = sum(p2[2] if p1[1] is not None and p1[1] == p2[1] else np.linalg.norm(where(p1) - where(p2))
+                    for p1, p2 in zip(path, path[1:]))
+        if abs(total - last) < 5e-4:
+            break
+        last = total
+    return float(total)
+
+
+@needs_opensim
+def test_replay_of_opensim_wrap_iteration(reference):
+    """The stale wrap points explain med_gas_r's getLength: replaying OpenSim's iteration with
+    them gives getLength, without them sinew's length (to 0.02 mm; the single-wrap paths differ
+    by up to 0.011 mm), at poses where the two differ by 4-6 mm."""
+    _, paths, poses = reference["built"]["squatToStand_3dof9musc"]
+    i = paths.names.index("med_gas_r")
+    apart = 0
+    for (q, _), r in zip(poses, reference["osim"]["squatToStand_3dof9musc"]):
+        sinew = float(np.array(paths.lengths(q)).ravel()[i])
+        assert abs(_replay_opensim_wraps(paths, "med_gas_r", q, stale=True) - r["length"]["med_gas_r"]) < 2e-5
+        assert abs(_replay_opensim_wraps(paths, "med_gas_r", q, stale=False) - sinew) < 2e-5
+        apart += abs(sinew - r["length"]["med_gas_r"]) > 4e-3
+    assert apart >= 2
 
 
 @needs_opensim
