@@ -369,7 +369,7 @@ class MusclePaths:
         return (smooth_step((qc - (lo - CONDITIONAL_TOLERANCE)) / w)
                 * smooth_step(((hi + CONDITIONAL_TOLERANCE) - qc) / w))
 
-    def _wrap_function(self, wrap: WrapSpec, quadrant: str | None) -> tuple[ca.Function, Any]:
+    def _wrap_function(self, wrap: WrapSpec, quadrant: str | None, reach: str | None = None) -> tuple[ca.Function, Any]:
         from . import wrapping
 
         eps = wrapping.DEFAULT_SMOOTHING if self.wrap_smoothing is None else float(self.wrap_smoothing)
@@ -378,7 +378,7 @@ class MusclePaths:
         if wrap.type == "sphere":
             return wrapping.sphere_wrap_function(quadrant, eps), wrap.radius
         if wrap.type == "ellipsoid":
-            return wrapping.ellipsoid_wrap_function(quadrant, eps), ca.DM(wrap.dimensions)
+            return wrapping.ellipsoid_wrap_function(quadrant, eps, reach=reach), ca.DM(wrap.dimensions)
         raise NotImplementedError(f"wrap object type {wrap.type!r}")
 
     def _wrap_segment(self, wrap: WrapSpec, P, S):
@@ -399,10 +399,13 @@ class MusclePaths:
           coordinates where the ellipsoid is the unit sphere) lies on the quadrant's side,
           else the other way round; sinew blends the unconstrained (short-side) and the
           quadrant-forced wrapped lengths with a gate of half-width ``QUADRANT_SIDE_WIDTH``
-          (unit-sphere units) on that point's coordinate along the quadrant axis.
+          (unit-sphere units) on that point's coordinate along the quadrant axis; an
+          ellipsoid's short-side path also keeps its contact on the quadrant's half
+          (``reach``, :func:`ocp.model.wrapping.ellipsoid_wrap_function`).
         """
         quadrant = None if wrap.quadrant == "all" else wrap.quadrant
-        f_all, size = self._wrap_function(wrap, None if wrap.type != "cylinder" else quadrant)
+        f_all, size = self._wrap_function(wrap, None if wrap.type != "cylinder" else quadrant,
+                                          reach=quadrant if wrap.type == "ellipsoid" else None)
         if wrap.type == "cylinder":
             def rho(x):
                 return ca.norm_2(x[:2]) / wrap.radius

@@ -159,6 +159,9 @@ ELLIPSOID_ITERATIONS = 8
 ELLIPSOID_NEWTON_STEPS = 1
 """Unrolled damped Newton steps on the wrapping plane, after the fixed-point steps."""
 
+REACH_WIDTH = 0.05
+"""Half-width (semi-axes, along the quadrant axis) of the ``reach`` rule's smooth clamp."""
+
 ELLIPSOID_QUADRATURE_NODES = 24
 """Gauss-Legendre nodes for the elliptic arc length."""
 
@@ -392,15 +395,23 @@ def _ellipsoid_plane(chi, Pm, Sm, d, N, w0, y0, b, sigma, radii):
     c_psi = ca.sqrt(1 - s_psi**2)
     w = c_psi * w0 + s_psi * N
     n = c_psi * N - s_psi * w0
-    h = -s_psi * y0  # signed distance of the plane from the centre
+    out = _ellipsoid_section(n, w, Pm, Sm, d, b, sigma, radii)
+    out["bound"] = bound
+    return out
+
+
+def _ellipsoid_section(n, w, Pm, Sm, d, b, sigma, radii):
+    """The planar path of :func:`_ellipsoid_plane` in the plane through ``P' S'`` with unit
+    normal ``n`` (mapped) and ``w = n x d``; the arc lies on the ``-w`` side of the line."""
+    h = ca.dot(n, Pm)  # signed distance of the plane from the centre
     r = ca.sqrt(1 - h**2)  # radius of the section circle
     centre = h * n
 
     # in-plane coordinates (along d, along w) relative to the section centre
-    y = y0 * c_psi
+    y = ca.dot(Pm, w)
     p2 = ca.vertcat(ca.dot(Pm, d), y)
     s2 = ca.vertcat(ca.dot(Sm, d), y)
-    b2 = ca.vertcat(ca.dot(b, d), c_psi * ca.dot(b, w0))
+    b2 = ca.vertcat(ca.dot(b, d), ca.dot(b, w))
     a_p = ca.atan2(_cross2(b2, p2), ca.dot(b2, p2))
     a_s = ca.atan2(_cross2(b2, s2), ca.dot(b2, s2))
     rho_p2, rho_s2 = ca.dot(p2, p2), ca.dot(s2, s2)
@@ -418,7 +429,6 @@ def _ellipsoid_plane(chi, Pm, Sm, d, N, w0, y0, b, sigma, radii):
         "T1": radii * (centre + r * u3),
         "T2": radii * (centre + r * (ca.cos(theta) * u3 + ca.sin(theta) * v3)),
         "Xm": radii * (centre + r * (ca.cos(half) * u3 + ca.sin(half) * v3)),
-        "bound": bound,
     }
 
 
@@ -441,8 +451,12 @@ def ellipsoid_wrap_function(
     iterations: int = ELLIPSOID_ITERATIONS,
     quadrature_nodes: int = ELLIPSOID_QUADRATURE_NODES,
     newton_steps: int = ELLIPSOID_NEWTON_STEPS,
+    reach: str | None = None,
 ) -> ca.Function:
     """The ellipsoid wrap as a casadi Function built once from SX (cached).
+
+    ``reach`` (a quadrant such as ``"z"``, or None) keeps the contact on that half of the
+    ellipsoid: see :func:`_reach_side` and :func:`ellipsoid_wrap_path`.
 
     Returns
     -------
@@ -491,12 +505,50 @@ def ellipsoid_wrap_function(
         g, hess = derivatives(chi, P, S, radii)
         chi = chi + ca.tanh(-g / ca.sqrt(hess**2 + (1e-9 * straight) ** 2))
     geo = _ellipsoid_plane(chi, *data)
+    side = _quadrant(reach, allow_z=True)
+    if side is not None:
+        geo = _reach_side(geo, data, side)
     wrapped, arc = _ellipsoid_length(geo, P, S, radii, nodes)
     length, weight = _switch(theta0, wrapped, straight, eps)
     return ca.Function(
         "ellipsoid_wrap", [P, S, radii],
         [length, straight, wrapped, weight, theta0, geo["T1"], geo["T2"], arc],
         ["P", "S", "radii"], _OUTPUTS)
+
+
+def _ramp(h, width):
+    """Smooth ``max(h, 0)``: 0 for ``h <= -width``, ``h`` for ``h >= width``, C^3 (the integral
+    of :func:`smooth_step` times ``width``)."""
+    u = h / width
+    uc = ca.fmin(ca.fmax(u, -1), 1)
+    u2 = uc * uc
+    poly = u2 * (17.5 + u2 * (-8.75 + u2 * (3.5 - 0.625 * u2))) / 32
+    return width * ((uc + 1) / 2 + poly - 11.625 / 32 + ca.fmax(u - 1, 0))
+
+
+def _reach_side(geo, data, side):
+    """The planar path ``geo`` moved, if its contact lies on the wrong half, to a contact on the
+    boundary plane (the ``reach`` rule of :func:`ellipsoid_wrap_function`).
+
+    The contact is the arc midpoint ``Xm``; ``h = sign * Xm[axis]`` (mapped, semi-axes). The new
+    contact point is ``Xm`` with that coordinate replaced by ``sign * ramp(h)`` (:func:`_ramp`,
+    half-width ``REACH_WIDTH``), put on the surface along its mapped radius, and the path is the
+    planar one in the plane through ``P S`` and that point. For ``h >= REACH_WIDTH`` (contact on
+    the allowed half) that is ``geo`` itself. OpenSim's WrapEllipsoid does the like for a
+    constrained ellipsoid: it moves the contact point that defines its plane to the active side,
+    back to the boundary plane when it uses its "fan" construction.
+    """
+    axis, sign = side
+    Pm, Sm, d, sigma, radii = data[0], data[1], data[2], data[7], data[8]
+    X = geo["Xm"] / radii  # mapped
+    h = sign * X[axis]
+    moved = ca.vertcat(*[sign * _ramp(h, REACH_WIDTH) if k == axis else X[k] for k in range(3)])
+    C = moved / ca.norm_2(moved)
+    n = ca.cross(d, C - Pm)
+    n = -n / ca.norm_2(n)  # C on the -w side of the line, where _ellipsoid_section puts the arc
+    w = ca.cross(n, d)
+    # angles are cut at +w, the section's point farthest on the other side, never on the arc
+    return _ellipsoid_section(n, w, Pm, Sm, d, -w, sigma, radii)
 
 
 # --------------------------------------------------------------------------- public API
@@ -570,7 +622,7 @@ def sphere_wrap(P: ArrayLike, S: ArrayLike, radius: ArrayLike, *, quadrant: str 
 def ellipsoid_wrap_path(P: ArrayLike, S: ArrayLike, radii: ArrayLike, *, quadrant: str | None = None,
                         smoothing: float = DEFAULT_SMOOTHING, iterations: int = ELLIPSOID_ITERATIONS,
                         quadrature_nodes: int = ELLIPSOID_QUADRATURE_NODES,
-                        newton_steps: int = ELLIPSOID_NEWTON_STEPS) -> WrapPath:
+                        newton_steps: int = ELLIPSOID_NEWTON_STEPS, reach: str | None = None) -> WrapPath:
     """Shortest planar wrapping path over an ellipsoid ``x^2/a^2 + y^2/b^2 + z^2/c^2 = 1``.
 
     Parameters
@@ -594,6 +646,10 @@ def ellipsoid_wrap_path(P: ArrayLike, S: ArrayLike, radii: ArrayLike, *, quadran
         ``iterations=0, newton_steps=0`` the path lies in the centre plane (the affine image
         of the great circle; errors up to ~8 mm). The default 8 + 1 costs ~4900 SX nodes,
         without the Newton step ~2400; see the module docstring for the accuracy of each.
+    reach : str, optional
+        A quadrant (``"z"``, ``"-y"``, ...) whose half must hold the contact: where the arc
+        midpoint lies on the other half, the path turns to the plane through a contact point on
+        the boundary plane, as OpenSim's constrained WrapEllipsoid does (:func:`_reach_side`).
 
     Returns
     -------
@@ -601,7 +657,7 @@ def ellipsoid_wrap_path(P: ArrayLike, S: ArrayLike, radii: ArrayLike, *, quadran
         ``surface_length`` is the elliptic arc; ``wrap_angle`` the mapped centre-plane angle.
     """
     function = ellipsoid_wrap_function(quadrant, float(smoothing), int(iterations), int(quadrature_nodes),
-                                       int(newton_steps))
+                                       int(newton_steps), reach)
     return _call(function, P, S, radii, 3)
 
 

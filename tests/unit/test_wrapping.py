@@ -452,6 +452,93 @@ def test_ellipsoid_cylinder_limit():
     assert worst < 3e-5  # measured 1.1e-5 m (rise 6.5 cm, 0.85 rad of wrap)
 
 
+def _arc_samples(P, S, radii, path, n=400, section=False):
+    """Points (m) of the elliptic arc of a planar ellipsoid path: the plane through P, S and T1,
+    the arc between the tangent points whose length is ``surface_length``; with ``section`` the
+    whole section of the ellipsoid by that plane."""
+    A = np.asarray(radii, dtype=float)
+    Pm, Sm, T1, T2 = (np.asarray(x, dtype=float) / A for x in (P, S, path.tangent_point_1, path.tangent_point_2))
+    normal = _unit(np.cross(Sm - Pm, T1 - Pm))
+    centre = (normal @ Pm) * normal
+    e1 = _unit(T1 - centre)
+    e2 = np.cross(normal, e1)
+    r = np.linalg.norm(T1 - centre)
+    if section:
+        t = np.linspace(0, 2 * np.pi, n)
+        return (centre + r * (np.cos(t)[:, None] * e1 + np.sin(t)[:, None] * e2)) * A
+    angle = np.arctan2((T2 - centre) @ e2, (T2 - centre) @ e1) % (2 * np.pi)
+    arcs = []
+    for span in (angle, angle - 2 * np.pi):
+        t = np.linspace(0, span, n)
+        points = (centre + r * (np.cos(t)[:, None] * e1 + np.sin(t)[:, None] * e2)) * A
+        arcs.append((abs(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)) - path.surface_length), points))
+    gap, points = min(arcs, key=lambda a: a[0])
+    assert gap < 1e-6
+    return points
+
+
+REACH_RADII = np.array([0.035, 0.02, 0.02])  # arm26 TRIlonghh
+
+
+def test_ellipsoid_reach_rule():
+    """``reach="z"``: where the shortest path's arc midpoint is on the +z half by more than the
+    band, the path is unchanged (to round-off); where it is on the -z half by more than the
+    band, the path is planar with tangent segments and no shorter, its plane cuts the ellipsoid
+    up to the boundary plane z = 0 (through the moved contact point), and its arc rises higher
+    than the shortest path's (the arc itself may end just below z = 0, as OpenSim's does)."""
+    rng = np.random.default_rng(3)
+    band = w.REACH_WIDTH * REACH_RADII[2]
+    kept = moved = 0
+    while kept < 15 or moved < 15:
+        P, S = (_random_point(rng, 1.3, 2.5) * REACH_RADII for _ in range(2))
+        free = w.ellipsoid_wrap_path(P, S, REACH_RADII)
+        if free.weight < 1:
+            continue
+        arc = _arc_samples(P, S, REACH_RADII, free)
+        h = arc[len(arc) // 2, 2]
+        ours = w.ellipsoid_wrap_path(P, S, REACH_RADII, reach="z")
+        if h > band * 1.01:
+            kept += 1
+            assert ours.length == pytest.approx(free.length, abs=1e-12)
+            assert np.allclose(ours.tangent_point_1, free.tangent_point_1, atol=1e-12)
+        elif h < -band * 1.01:
+            moved += 1
+            assert ours.length >= free.length - 1e-12
+            T1, T2 = ours.tangent_point_1, ours.tangent_point_2
+            for T, X in ((T1, P), (T2, S)):
+                assert np.linalg.norm(T / REACH_RADII) == pytest.approx(1, abs=1e-12)
+                assert abs(_unit(X - T) @ _unit(T / REACH_RADII**2)) < 1e-9  # tangent segment
+            assert abs(np.linalg.det(np.array([S - P, T1 - P, T2 - P]))) < 1e-12  # planar
+            assert _arc_samples(P, S, REACH_RADII, ours, n=4000, section=True)[:, 2].max() > -1e-9
+            assert _arc_samples(P, S, REACH_RADII, ours)[:, 2].max() > arc[:, 2].max()
+
+
+def test_ellipsoid_reach_rule_is_smooth():
+    """Across the band the length is continuous and its AD gradient is the central difference
+    of the length (C^1; the ramp is C^3). The case is symmetric about z = 0: there the
+    shortest path flips between the -z and +z sides and crosses the band within 0.4 mm of P."""
+    f = w.ellipsoid_wrap_function(None, EPS, reach="z")
+    P, S = ca.SX.sym("P", 3), ca.SX.sym("S", 3)
+    length = f(P, S, REACH_RADII)[0]
+    g = ca.Function("g", [P, S], [length, ca.gradient(length, P)])
+    S0 = np.array([0.05, 0.01, 0.0])
+    heights, values, slopes = [], [], []
+    zs = np.linspace(-0.002, 0.002, 81)
+    for z in zs:
+        P0 = np.array([-0.06, -0.005, z])
+        L, grad = (np.array(x).ravel() for x in g(P0, S0))
+        h = 1e-7
+        fd = [(float(g(P0 + h * e, S0)[0]) - float(g(P0 - h * e, S0)[0])) / (2 * h) for e in np.eye(3)]
+        assert np.allclose(grad, fd, atol=1e-6), (z, grad, fd)
+        heights.append(_arc_samples(P0, S0, REACH_RADII, w.ellipsoid_wrap_path(P0, S0, REACH_RADII))[200, 2])
+        values.append(L[0])
+        slopes.append(abs(grad[2]))
+    heights = np.array(heights)
+    band = w.REACH_WIDTH * REACH_RADII[2]
+    assert heights.min() < -band and heights.max() > band  # the scan crosses the band
+    assert np.all(np.abs(np.diff(values)) <= 1.1 * max(slopes) * (zs[1] - zs[0]))  # no jump
+
+
 # ----------------------------------------------------------------------------- smoothness
 
 
