@@ -505,14 +505,24 @@ def ellipsoid_wrap_function(
         g, hess = derivatives(chi, P, S, radii)
         chi = chi + ca.tanh(-g / ca.sqrt(hess**2 + (1e-9 * straight) ** 2))
     geo = _ellipsoid_plane(chi, *data)
+    wrapped, arc = _ellipsoid_length(geo, P, S, radii, nodes)
+    T1, T2 = geo["T1"], geo["T2"]
     side = _quadrant(reach, allow_z=True)
     if side is not None:
-        geo = _reach_side(geo, data, side)
-    wrapped, arc = _ellipsoid_length(geo, P, S, radii, nodes)
+        # Faded in from lift-off (theta0 = 0) to 2 eps: at lift-off the wrapped length must meet
+        # the straight one with the same slope (the straight/wrapped switch relies on it), and
+        # for theta0 <= 0 the path is the analytic continuation of the shortest one. (OpenSim's
+        # length jumps there instead.) For theta0 > 0 the line crosses every section of the
+        # pencil, so the moved plane's path is a real wrap.
+        moved = _reach_side(geo, data, side)
+        wrapped_m, arc_m = _ellipsoid_length(moved, P, S, radii, nodes)
+        fade = smooth_step(theta0 / eps - 1)
+        wrapped, arc = wrapped + fade * (wrapped_m - wrapped), arc + fade * (arc_m - arc)
+        T1, T2 = T1 + fade * (moved["T1"] - T1), T2 + fade * (moved["T2"] - T2)
     length, weight = _switch(theta0, wrapped, straight, eps)
     return ca.Function(
         "ellipsoid_wrap", [P, S, radii],
-        [length, straight, wrapped, weight, theta0, geo["T1"], geo["T2"], arc],
+        [length, straight, wrapped, weight, theta0, T1, T2, arc],
         ["P", "S", "radii"], _OUTPUTS)
 
 

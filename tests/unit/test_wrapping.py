@@ -482,21 +482,27 @@ REACH_RADII = np.array([0.035, 0.02, 0.02])  # arm26 TRIlonghh
 
 def test_ellipsoid_reach_rule():
     """``reach="z"``: where the shortest path's arc midpoint is on the +z half by more than the
-    band, the path is unchanged (to round-off); where it is on the -z half by more than the
-    band, the path is planar with tangent segments and no shorter, its plane cuts the ellipsoid
-    up to the boundary plane z = 0 (through the moved contact point), and its arc rises higher
-    than the shortest path's (the arc itself may end just below z = 0, as OpenSim's does)."""
+    band, or the segment clears the ellipsoid (wrap angle <= 0, before the rule fades in), the
+    path is unchanged (to round-off). Where the midpoint is on the -z half by more than the band
+    and the wrap angle is past the fade (2 eps), the path is planar with tangent segments and no
+    shorter, its plane cuts the ellipsoid up to the boundary plane z = 0 (through the moved
+    contact point), and its arc rises higher than the shortest path's (the arc itself may end
+    just below z = 0, as OpenSim's does)."""
     rng = np.random.default_rng(3)
     band = w.REACH_WIDTH * REACH_RADII[2]
-    kept = moved = 0
-    while kept < 15 or moved < 15:
+    kept = moved = clear = 0
+    while kept < 15 or moved < 15 or clear < 15:
         P, S = (_random_point(rng, 1.3, 2.5) * REACH_RADII for _ in range(2))
         free = w.ellipsoid_wrap_path(P, S, REACH_RADII)
-        if free.weight < 1:
+        ours = w.ellipsoid_wrap_path(P, S, REACH_RADII, reach="z")
+        if free.wrap_angle <= 0:
+            clear += 1
+            assert ours.length == free.length and ours.wrapped_length == free.wrapped_length
+            continue
+        if free.wrap_angle < 2 * EPS:
             continue
         arc = _arc_samples(P, S, REACH_RADII, free)
         h = arc[len(arc) // 2, 2]
-        ours = w.ellipsoid_wrap_path(P, S, REACH_RADII, reach="z")
         if h > band * 1.01:
             kept += 1
             assert ours.length == pytest.approx(free.length, abs=1e-12)
@@ -514,29 +520,42 @@ def test_ellipsoid_reach_rule():
 
 
 def test_ellipsoid_reach_rule_is_smooth():
-    """Across the band the length is continuous and its AD gradient is the central difference
-    of the length (C^1; the ramp is C^3). The case is symmetric about z = 0: there the
-    shortest path flips between the -z and +z sides and crosses the band within 0.4 mm of P."""
+    """Across the band and across the fade-in after lift-off the length is continuous and its AD
+    gradient is the central difference of the length (C^1; ramp and fade are C^3). First scan:
+    a case symmetric about z = 0, where the shortest path flips between the -z and +z sides
+    and its midpoint crosses the band within 0.4 mm of P. Second: the contact on the -z half
+    while S moves until the segment clears the ellipsoid (wrap angle 0.22 to below 0)."""
     f = w.ellipsoid_wrap_function(None, EPS, reach="z")
     P, S = ca.SX.sym("P", 3), ca.SX.sym("S", 3)
     length = f(P, S, REACH_RADII)[0]
-    g = ca.Function("g", [P, S], [length, ca.gradient(length, P)])
-    S0 = np.array([0.05, 0.01, 0.0])
-    heights, values, slopes = [], [], []
-    zs = np.linspace(-0.002, 0.002, 81)
-    for z in zs:
-        P0 = np.array([-0.06, -0.005, z])
-        L, grad = (np.array(x).ravel() for x in g(P0, S0))
-        h = 1e-7
-        fd = [(float(g(P0 + h * e, S0)[0]) - float(g(P0 - h * e, S0)[0])) / (2 * h) for e in np.eye(3)]
-        assert np.allclose(grad, fd, atol=1e-6), (z, grad, fd)
-        heights.append(_arc_samples(P0, S0, REACH_RADII, w.ellipsoid_wrap_path(P0, S0, REACH_RADII))[200, 2])
-        values.append(L[0])
-        slopes.append(abs(grad[2]))
-    heights = np.array(heights)
+    g = ca.Function("g", [P, S], [length, ca.gradient(length, P), ca.gradient(length, S)])
     band = w.REACH_WIDTH * REACH_RADII[2]
-    assert heights.min() < -band and heights.max() > band  # the scan crosses the band
-    assert np.all(np.abs(np.diff(values)) <= 1.1 * max(slopes) * (zs[1] - zs[0]))  # no jump
+    scans = [[(np.array([-0.06, -0.005, z]), np.array([0.05, 0.01, 0.0])) for z in np.linspace(-0.002, 0.002, 81)],
+             [(np.array([-0.06, -0.005, -0.003]), np.array([0.05, 0.01 + t, 0.0])) for t in np.linspace(0.03, 0.05, 81)]]
+    for k, scan in enumerate(scans):
+        values, slopes, heights, angles = [], [], [], []
+        for P0, S0 in scan:
+            L, gP, gS = (np.array(x).ravel() for x in g(P0, S0))
+            h = 1e-7
+            for grad, moved in ((gP, 0), (gS, 1)):
+                fd = []
+                for e in np.eye(3):
+                    plus, minus = [P0, S0], [P0, S0]
+                    plus[moved], minus[moved] = plus[moved] + h * e, minus[moved] - h * e
+                    fd.append((float(g(*plus)[0]) - float(g(*minus)[0])) / (2 * h))
+                assert np.allclose(grad, fd, atol=1e-6), (k, P0, S0, grad, fd)
+            free = w.ellipsoid_wrap_path(P0, S0, REACH_RADII)
+            angles.append(free.wrap_angle)
+            if free.wrap_angle > 0:
+                heights.append(_arc_samples(P0, S0, REACH_RADII, free)[200, 2])
+            values.append(L[0])
+            slopes.append(np.abs(gP).max() + np.abs(gS).max())
+        step = max(np.linalg.norm(scan[1][0] - scan[0][0]), np.linalg.norm(scan[1][1] - scan[0][1]))
+        assert np.all(np.abs(np.diff(values)) <= 1.1 * max(slopes) * step)  # no jump
+        if k == 0:
+            assert min(heights) < -band and max(heights) > band  # crosses the band
+        else:
+            assert max(heights) < -band and max(angles) > 2 * EPS and min(angles) < 0  # crosses the fade
 
 
 # ----------------------------------------------------------------------------- smoothness
