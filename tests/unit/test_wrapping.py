@@ -853,3 +853,49 @@ def test_sphere_and_ellipsoid_against_opensim(opensim_results):
     gaps = np.array(gaps)
     assert len(gaps) == len(ELLIPSOID_CASES)
     assert np.all(gaps > -3e-8) and 1e-4 < np.max(gaps) < 1e-3  # measured max 5.9e-4 m
+
+
+def _quadrant_cases() -> list[tuple[np.ndarray, np.ndarray]]:
+    """60 random (P, S) in the frame of an ellipsoid with TRIlonghh's radii, wrapping past the
+    reach rule's fade (wrap angle >= 2 eps)."""
+    rng = np.random.default_rng(11)
+    out = []
+    while len(out) < 60:
+        P, S = (_random_point(rng, 1.3, 2.5) * REACH_RADII for _ in range(2))
+        if w.ellipsoid_wrap_path(P, S, REACH_RADII).wrap_angle >= 2 * EPS:
+            out.append((P, S))
+    return out
+
+
+def test_ellipsoid_quadrant_against_opensim():
+    """WrapEllipsoid with quadrant z, 60 random wrapping cases. With the shortest path's contact
+    (arc midpoint) on the +z half by more than 1 mm, sinew's path is the shortest one and agrees
+    with OpenSim as an unconstrained ellipsoid does (measured median 0.002 mm, max 0.52 mm, 31
+    cases). With it on the -z half by more than 1 mm (26 cases) OpenSim moves the contact point
+    of its plane to the active side, and its path is longer than the shortest by a median 4.6 mm
+    (max 41 mm). The reach rule imitates OpenSim's "fan" mode only: the gap falls to a median
+    1.8 mm (max 17 mm). Part of what is left is OpenSim's "Frans" mode, which reflects the
+    contact point fully instead of moving it to the boundary plane."""
+    pairs = _quadrant_cases()
+    cases = [{"kind": "ellipsoid", "radii": list(REACH_RADII), "translation": list(WRAP_TRANSLATION),
+              "rotation": list(WRAP_ROTATION), "quadrant": "z", "angles": [0.0],
+              "origin": list(_wrap_to_ground(P)), "insertion": list(_wrap_to_ground(S))} for P, S in pairs]
+    results = opensim_json(OPENSIM_SCRIPT, cases, timeout=120, skip_import_errors=False)
+    allowed, forbidden = [], []
+    for (P, S), result in zip(pairs, results):
+        (state,) = result["states"]
+        assert len(state["points"]) == 4  # OpenSim wraps too
+        free = w.ellipsoid_wrap_path(P, S, REACH_RADII)
+        ours = w.ellipsoid_wrap_path(P, S, REACH_RADII, reach="z")
+        h = _arc_samples(P, S, REACH_RADII, free)[200, 2]
+        if h > 1e-3:
+            assert ours.length == pytest.approx(free.length, abs=1e-15)
+            allowed.append(abs(state["length"] - ours.length))
+        elif h < -1e-3:
+            forbidden.append((abs(state["length"] - free.length), abs(state["length"] - ours.length)))
+    allowed, forbidden = np.array(allowed), np.array(forbidden)
+    assert len(allowed) >= 25 and len(forbidden) >= 20
+    assert np.median(allowed) < 1e-5 and allowed.max() < 1.5e-3
+    free_gap, reach_gap = forbidden.T
+    assert np.median(reach_gap) < 0.5 * np.median(free_gap) and reach_gap.max() < 0.5 * free_gap.max()
+    assert np.median(reach_gap) < 3e-3
