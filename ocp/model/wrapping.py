@@ -456,7 +456,8 @@ def ellipsoid_wrap_function(
     """The ellipsoid wrap as a casadi Function built once from SX (cached).
 
     ``reach`` (a quadrant such as ``"z"``, or None) keeps the contact on that half of the
-    ellipsoid: see :func:`_reach_side` and :func:`ellipsoid_wrap_path`.
+    ellipsoid: see :func:`_reach_side` and :func:`ellipsoid_wrap_path`. It needs
+    ``quadrant=None`` (it acts on the short-side path).
 
     Returns
     -------
@@ -465,6 +466,9 @@ def ellipsoid_wrap_function(
         :func:`ellipsoid_wrap_path`.
     """
     q = _quadrant(quadrant, allow_z=True)
+    side = _quadrant(reach, allow_z=True)
+    if q is not None and side is not None:
+        raise ValueError("reach applies to the short-side path: give quadrant=None with it")
     eps = _check_smoothing(smoothing)
     iterations, nodes, newton_steps = int(iterations), int(quadrature_nodes), int(newton_steps)
     if iterations < 0 or newton_steps < 0 or nodes < 2:
@@ -507,7 +511,6 @@ def ellipsoid_wrap_function(
     geo = _ellipsoid_plane(chi, *data)
     wrapped, arc = _ellipsoid_length(geo, P, S, radii, nodes)
     T1, T2 = geo["T1"], geo["T2"]
-    side = _quadrant(reach, allow_z=True)
     if side is not None:
         # Faded in from lift-off (theta0 = 0) to 2 eps: at lift-off the wrapped length must meet
         # the straight one with the same slope (the straight/wrapped switch relies on it), and

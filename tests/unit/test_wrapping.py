@@ -519,6 +519,13 @@ def test_ellipsoid_reach_rule():
             assert _arc_samples(P, S, REACH_RADII, ours)[:, 2].max() > arc[:, 2].max()
 
 
+def test_ellipsoid_reach_needs_the_short_side():
+    with pytest.raises(ValueError, match="quadrant=None"):
+        w.ellipsoid_wrap_function("z", EPS, reach="z")
+    with pytest.raises(ValueError, match="quadrant"):
+        w.ellipsoid_wrap_function(None, EPS, reach="up")
+
+
 def test_ellipsoid_reach_rule_is_smooth():
     """Across the band and across the fade-in after lift-off the length is continuous and its AD
     gradient is the central difference of the length (C^1; ramp and fade are C^3). First scan:
