@@ -395,23 +395,24 @@ def _ellipsoid_plane(chi, Pm, Sm, d, N, w0, y0, b, sigma, radii):
     c_psi = ca.sqrt(1 - s_psi**2)
     w = c_psi * w0 + s_psi * N
     n = c_psi * N - s_psi * w0
-    out = _ellipsoid_section(n, w, Pm, Sm, d, b, sigma, radii)
+    # (P' and b lie in the centre plane, normal to N: h = n.P', y = w.P', b.w = cos(psi) b.w0)
+    b2 = ca.vertcat(ca.dot(b, d), c_psi * ca.dot(b, w0))
+    out = _ellipsoid_section(n, w, -s_psi * y0, y0 * c_psi, b2, Pm, Sm, d, sigma, radii)
     out["bound"] = bound
     return out
 
 
-def _ellipsoid_section(n, w, Pm, Sm, d, b, sigma, radii):
+def _ellipsoid_section(n, w, h, y, b2, Pm, Sm, d, sigma, radii):
     """The planar path of :func:`_ellipsoid_plane` in the plane through ``P' S'`` with unit
-    normal ``n`` (mapped) and ``w = n x d``; the arc lies on the ``-w`` side of the line."""
-    h = ca.dot(n, Pm)  # signed distance of the plane from the centre
+    normal ``n`` (mapped), ``w = n x d``, signed distance ``h = n.P'`` from the centre and
+    ``y = w.P'``; ``b2`` is the bulge direction in the plane's (d, w) coordinates (angles are
+    cut opposite to it)."""
     r = ca.sqrt(1 - h**2)  # radius of the section circle
     centre = h * n
 
     # in-plane coordinates (along d, along w) relative to the section centre
-    y = ca.dot(Pm, w)
     p2 = ca.vertcat(ca.dot(Pm, d), y)
     s2 = ca.vertcat(ca.dot(Sm, d), y)
-    b2 = ca.vertcat(ca.dot(b, d), ca.dot(b, w))
     a_p = ca.atan2(_cross2(b2, p2), ca.dot(b2, p2))
     a_s = ca.atan2(_cross2(b2, s2), ca.dot(b2, s2))
     rho_p2, rho_s2 = ca.dot(p2, p2), ca.dot(s2, s2)
@@ -560,8 +561,9 @@ def _reach_side(geo, data, side):
     n = ca.cross(d, C - Pm)
     n = -n / ca.norm_2(n)  # C on the -w side of the line, where _ellipsoid_section puts the arc
     w = ca.cross(n, d)
-    # angles are cut at +w, the section's point farthest on the other side, never on the arc
-    return _ellipsoid_section(n, w, Pm, Sm, d, -w, sigma, radii)
+    # bulge -w: angles are cut at +w, the section's point farthest on the other side of the
+    # line from the arc, never on it
+    return _ellipsoid_section(n, w, ca.dot(n, Pm), ca.dot(Pm, w), ca.DM([0, -1]), Pm, Sm, d, sigma, radii)
 
 
 # --------------------------------------------------------------------------- public API
