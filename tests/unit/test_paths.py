@@ -281,13 +281,8 @@ def build_reference(tmp: Path) -> dict:
         spec, paths, poses = built[name]
         muscles = _multi_wrap_muscles(spec)
         if muscles:
-            job_poses = []
-            for q, _ in poses:
-                for j in range(paths.n_q):
-                    for sign in (1, -1):
-                        qq = q.copy()
-                        qq[j] += sign * FD_STEP
-                        job_poses.append({"q": _opensim_values(paths, qq, np.zeros(paths.n_q))[0], "v": {}})
+            job_poses = [{"q": _opensim_values(paths, qq, np.zeros(paths.n_q))[0], "v": {}}
+                         for q, _ in poses for qq in _shifted_poses(q)]
             jobs.append({"name": f"{name}/fd", "path": str(cases[name]), "poses": job_poses, "muscles": muscles,
                          "lengths_only": True, "enforce_constraints": bool(spec.couplers)})
     out = opensim_json(OPENSIM_SCRIPT, {"jobs": jobs}, timeout=600)
@@ -299,12 +294,28 @@ def _multi_wrap_muscles(spec) -> list[str]:
     return [m.name for m in spec.muscles if len(m.wraps) > 1]
 
 
+def _shifted_poses(q: np.ndarray) -> list[np.ndarray]:
+    """q + h e_j and q - h e_j (h = FD_STEP) for each generalized coordinate j, in that order."""
+    out = []
+    for j in range(len(q)):
+        for sign in (1, -1):
+            qq = q.copy()
+            qq[j] += sign * FD_STEP
+            out.append(qq)
+    return out
+
+
+def _central_moment_arms(results: list, key: str, muscle: str) -> np.ndarray:
+    """-dl/dq (m) by central differences of OpenSim's ``key`` length at :func:`_shifted_poses`."""
+    return np.array([-(results[2 * j][key][muscle] - results[2 * j + 1][key][muscle]) / (2 * FD_STEP)
+                     for j in range(len(results) // 2)])
+
+
 def _path_moment_arms(reference, name: str, pose: int, muscle: str) -> np.ndarray:
     """-dl/dq (m, per generalized coordinate) of OpenSim's own path length, central differences."""
     n_q = reference["built"][name][1].n_q
-    fd = reference["osim"][f"{name}/fd"][2 * n_q * pose:2 * n_q * (pose + 1)]
-    return np.array([-(fd[2 * j]["path_length"][muscle] - fd[2 * j + 1]["path_length"][muscle]) / (2 * FD_STEP)
-                     for j in range(n_q)])
+    return _central_moment_arms(reference["osim"][f"{name}/fd"][2 * n_q * pose:2 * n_q * (pose + 1)],
+                                "path_length", muscle)
 
 
 def _deviations(reference, name: str) -> dict[str, dict[str, float]]:
@@ -509,7 +520,6 @@ def test_wrapped_moment_arms_are_opensim_length_derivatives(reference):
     agree with the derivative of OpenSim's own length (central differences of getLength):
     OpenSim's moment arm (from the path's force directions) is not -dl/dq of its wrapped paths."""
     cases = {"squatToStand_3dof9musc": ["glut_max2_r"], "arm26": ["BIClong", "BRA"]}
-    h = 1e-6
     for model, muscles in cases.items():
         spec, paths, poses = reference["built"][model]
         for muscle in muscles:
@@ -518,18 +528,12 @@ def test_wrapped_moment_arms_are_opensim_length_derivatives(reference):
                 [r["moment_arm"][muscle][c] for c in paths.coordinate_names])).max()
                 for (q, _), r in zip(poses, reference["osim"][model])]
             q = poses[int(np.argmax(errors))][0]
-            job_poses = []
-            for j in range(paths.n_q):
-                for sign in (1, -1):
-                    qq = q.copy()
-                    qq[j] += sign * h
-                    qd, vd = _opensim_values(paths, qq, np.zeros(paths.n_q))
-                    job_poses.append({"q": qd, "v": vd})
+            job_poses = [dict(zip(("q", "v"), _opensim_values(paths, qq, np.zeros(paths.n_q))))
+                         for qq in _shifted_poses(q)]
             job = {"name": "fd", "path": str(ROOT / "models" / "opensim" / f"{model}.osim"), "poses": job_poses,
                    "enforce_constraints": bool(spec.couplers)}
             out = opensim_json(OPENSIM_SCRIPT, {"jobs": [job]}, skip_import_errors=False)["models"]["fd"]
-            fd = np.array([-(out[2 * j]["length"][muscle] - out[2 * j + 1]["length"][muscle]) / (2 * h)
-                           for j in range(paths.n_q)])
+            fd = _central_moment_arms(out, "length", muscle)
             assert max(errors) > 1e-4  # the case is a documented one
             assert np.abs(np.array(paths.moment_arms(q))[i] - fd).max() < 1e-4, (model, muscle)
 
