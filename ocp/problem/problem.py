@@ -32,7 +32,7 @@ class VariableInfo:
 @dataclass(frozen=True)
 class Problem:
     spec: ProblemSpec
-    model: object  # a DynamicsModel (ocp.problem.dynamics.MusculoskeletalDynamics, ...)
+    model: object  # ocp.dynamics.Dynamics
     infos: dict[str, VariableInfo]
     goals: tuple[Goal, ...]
     constraints: tuple[Constraint, ...]
@@ -55,7 +55,7 @@ def build_problem(spec: ProblemSpec) -> Problem:
     """Model, variable infos, goals and constraints from a problem spec."""
     from ..model import load_model
     from ..model.skeleton import Skeleton
-    from .dynamics import MusculoskeletalDynamics
+    from ..dynamics import MusculoskeletalDynamics
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # .osim parts not used by torque-driven problems

@@ -285,7 +285,8 @@ def test_several_wraps_across_the_joint_raise():
 def test_problem_outputs(gait):
     """``joint_reaction/<joint>/...`` are outputs of the dynamics model, wired to the muscle
     tendon forces, the accelerations and the contact wrench."""
-    from ocp.problem.dynamics import JOINT_REACTION_EPS, MusculoskeletalDynamics
+    from ocp.dynamics import MusculoskeletalDynamics
+    from ocp.dynamics.joint_reactions import JOINT_REACTION_EPS
     from ocp.problem.spec import DynamicsOptions, MuscleOptions
 
     sk, _, f = gait
@@ -302,7 +303,7 @@ def test_problem_outputs(gait):
     out = {k: np.array(dyn.output(f"joint_reaction/hip_r/{k}")(x, z, u, p)).ravel()
            for k in ("force", "force_bw", "magnitude_bw", "moment")}
     T = np.array(dyn.output("muscle_forces")(x, z, u, p)).ravel()
-    W = np.array(dyn._contact(x[:n], x[n:2 * n])[2])
+    W = np.array(dyn.component("contact").function(x[:n], x[n:2 * n])[2])
     F, M = (np.array(y)[:, GAIT_JOINTS.index("hip_r")] for y in f(x[:n], x[n:2 * n], z, T, W))
     np.testing.assert_allclose(out["force"], F, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(out["moment"], M, rtol=1e-12, atol=1e-9)

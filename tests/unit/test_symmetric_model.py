@@ -11,7 +11,7 @@ from conftest import ROOT
 
 from ocp.model import load_model
 from ocp.model.skeleton import Skeleton
-from ocp.problem.dynamics import MusculoskeletalDynamics
+from ocp.dynamics import MusculoskeletalDynamics
 from ocp.problem.spec import ActuatorSpec, DynamicsOptions, MuscleOptions
 
 FOLDER = ROOT / "models/jump"

@@ -1,0 +1,241 @@
+"""Dynamics assembled from components: what the transcription may ask of a model.
+
+:class:`Dynamics` concatenates its components' variables (states, controls, algebraic
+variables, in component order), resolves the problem's NLP parameters against the targets the
+components declare, and exposes CasADi Functions of one grid point's ``(x, z, u, p)``:
+
+- ``dynamics(x, z, u, p) -> xdot`` (the state derivative),
+- ``residual(x, z, u, p) -> r`` (algebraic equations ``r = 0``; empty when none),
+- ``output(name)(x, z, u, p)`` for any named output a component registers, or a variable,
+- ``path_constraints`` / ``initial_constraints`` the components need.
+
+:class:`MusculoskeletalDynamics` is the assembly a problem file describes: the skeleton,
+coordinate actuators, passive elements, ground contact (when the model has contact spheres),
+loop closures, muscles, the problem's extra components (``dynamics.components``, by
+registered type) and joint reactions as outputs. Nothing here knows the transcription.
+"""
+from __future__ import annotations
+
+import functools
+import re
+
+import casadi as ca
+
+from ..errors import InputError, suggest
+from .actuators import CoordinateActuators, PassiveElements
+from .component import INF, Component, PointConstraint, System
+from .contact import GroundContact
+from .joint_reactions import JointReactions
+from .loops import LoopClosures
+from .muscles import Muscles
+from .skeleton import SkeletonComponent
+
+#: component types a problem may add under ``dynamics.components`` (type name → class with a
+#: ``from_spec(name, params, skeleton, where)`` constructor); see :func:`register_component`
+COMPONENT_TYPES: dict[str, type] = {}
+
+
+def register_component(type_name: str):
+    """Class decorator: make a component type available to problem files as
+    ``dynamics.components.<name>: {type: <type_name>, ...}``."""
+    def deco(cls):
+        COMPONENT_TYPES[type_name] = cls
+        return cls
+    return deco
+
+
+class Dynamics:
+    """A model's dynamics from components (module docstring); the first component is the
+    :class:`~ocp.dynamics.skeleton.SkeletonComponent`.
+
+    Parameters
+    ----------
+    components : list of Component
+    parameters : sequence of ParameterSpec
+        The problem's NLP parameters and design variables; each ``target`` must be one the
+        components declare.
+    """
+
+    def __init__(self, components: list[Component], parameters=()):
+        if not components or not isinstance(components[0], SkeletonComponent):
+            raise ValueError("the first component of a model's dynamics is its SkeletonComponent")
+        self.components = list(components)
+        self.skeleton = components[0].skeleton
+        self.declarations = [c.declare() for c in self.components]
+        self._variables = {v.name: v for d in self.declarations for v in (*d.states, *d.controls, *d.algebraics)}
+        self.state_names = [v.name for d in self.declarations for v in d.states]
+        self.control_names = [v.name for d in self.declarations for v in d.controls]
+        self.algebraic_names = [v.name for d in self.declarations for v in d.algebraics]
+        targets = self.parameter_targets()
+        self.parameters = list(parameters)
+        for par in self.parameters:
+            if par.target not in targets:
+                raise InputError(f"{par.where}.target", f"unknown parameter target '{par.target}'" +
+                                 suggest(par.target, targets, "targets"))
+        self.parameter_names = [f"/parameter/{par.name}" for par in self.parameters]
+
+    def parameter_targets(self) -> list[str]:
+        """Quantities that may be NLP parameters or design variables (SI units), as the
+        components declare them: e.g. actuator optimal forces, passive coefficients, body masses."""
+        return [t for d in self.declarations for t in d.parameter_targets]
+
+    def component(self, name: str):
+        """The component called `name` (e.g. ``muscles``), or None."""
+        return next((c for c in self.components if c.name == name), None)
+
+    # ------------------------------------------------------------------ variables
+    def default_bounds(self, name: str) -> tuple[float, float]:
+        """The declaring component's default bounds of a variable (unbounded if not declared)."""
+        v = self._variables.get(name)
+        return v.bounds if v is not None else (-INF, INF)
+
+    def default_guess(self, name: str) -> float | None:
+        """The declaring component's default guess of a variable, None for the bounds' midpoint."""
+        v = self._variables.get(name)
+        return v.guess if v is not None else None
+
+    # ------------------------------------------------------------------ symbols
+    @functools.cached_property
+    def _assembled(self):
+        """The grid point's System, every component's Equations and the named outputs."""
+        s = System(self.skeleton, self.components, self.declarations, self.parameters)
+        for c in self.components:
+            c.forces(s)
+        s.a = self.components[0].accelerations(s)
+        equations = [c.equations(s) for c in self.components]
+        outputs = {}
+        for c in self.components:
+            for name, thunk in c.outputs(s).items():
+                if name in outputs:
+                    raise ValueError(f"output '{name}' registered twice (component '{c.name}')")
+                outputs[name] = thunk
+        return s, equations, outputs
+
+    def _point_function(self, name: str, expr) -> ca.Function:
+        s = self._assembled[0]
+        return ca.Function(name, [s.x, s.z, s.u, s.p], [expr], ["x", "z", "u", "p"], [name])
+
+    @functools.cached_property
+    def dynamics(self) -> ca.Function:
+        """(x, z, u, p) → xdot, in state order (e.g. [qdot; qddot; activation rates; tendon force rates])."""
+        return self._point_function("dynamics", ca.vertcat(*[d for eq in self._assembled[1] for d in eq.xdot]))
+
+    @functools.cached_property
+    def residual(self) -> ca.Function:
+        """(x, z, u, p) → algebraic residuals (e.g. inverse dynamics − applied forces, N m or N), or empty."""
+        parts = [r for eq in self._assembled[1] for r in eq.residuals]
+        return self._point_function("residual", ca.vertcat(*parts) if parts else ca.SX(0, 1))
+
+    def _constraints(self, kind: str) -> list[PointConstraint]:
+        return [PointConstraint(label, self._point_function(fname, expr), lo, hi)
+                for eq in self._assembled[1] for label, fname, expr, lo, hi in getattr(eq, kind)]
+
+    @functools.cached_property
+    def path_constraints(self) -> list[PointConstraint]:
+        """Constraints the components need at every grid point (e.g. loop closures, m/s²)."""
+        return self._constraints("path")
+
+    @functools.cached_property
+    def initial_constraints(self) -> list[PointConstraint]:
+        """Constraints at the initial point (e.g. loop closures at the position and velocity level)."""
+        return self._constraints("initial")
+
+    # ------------------------------------------------------------------ outputs
+    @functools.lru_cache(maxsize=None)
+    def output(self, name: str) -> ca.Function:
+        """A named output of one grid point, ``name`` or ``name[i]`` for one component: any name
+        of :meth:`output_names` (SI units; the components' docstrings say what each is)."""
+        base, index = name, None
+        m = re.fullmatch(r"(.+)\[(\d+)\]", name)
+        if m:
+            base, index = m.group(1), int(m.group(2))
+        expr = self._output_expr(base)
+        if index is not None:
+            if index >= expr.shape[0]:
+                raise KeyError(f"output '{base}' has {expr.shape[0]} components; index {index} is out of range")
+            expr = expr[index]
+        return self._point_function(re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_") or "output", expr)
+
+    def output_names(self) -> list[str]:
+        return [*self._assembled[2], *self.state_names, *self.control_names, *self.algebraic_names,
+                *self.parameter_names]
+
+    def _output_expr(self, base: str):
+        s, _, outputs = self._assembled
+        for names, vec in ((self.state_names, s.x), (self.control_names, s.u), (self.algebraic_names, s.z),
+                           (self.parameter_names, s.p)):
+            if base in names:
+                return vec[names.index(base)]
+        if base in outputs:
+            return outputs[base]()
+        raise KeyError(f"unknown output '{base}'" + suggest(base, self.output_names()))
+
+
+class MusculoskeletalDynamics(Dynamics):
+    """A skeleton driven by coordinate actuators and/or muscles, with contact, passive elements,
+    loop closures, extra components and NLP parameters, as a problem's ``dynamics:`` and
+    ``parameters:`` keys describe it (module docstring).
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    options : DynamicsOptions
+    where : str
+        File/key prefix for error messages.
+    fit_ranges : dict, optional
+        Coordinate ranges over which polynomial muscle paths are fitted.
+    """
+
+    def __init__(self, skeleton, options=None, where: str = "", fit_ranges: dict | None = None):
+        from ..problem.spec import DynamicsOptions
+
+        options = options or DynamicsOptions()
+        self.mode = options.mode
+        self.skeleton_component = SkeletonComponent(skeleton, options.mode)
+        self._actuators = CoordinateActuators(skeleton, options.actuators, where)
+        self._passive = PassiveElements(skeleton, options.passive, where)
+        components: list = [self.skeleton_component, self._actuators, self._passive]
+        self.has_contact = options.contact and bool(skeleton.spec.contact_spheres)
+        if self.has_contact:
+            components.append(GroundContact(skeleton))
+        self.loops = list(options.loops)
+        if self.loops:
+            components.append(LoopClosures(skeleton, self.loops))
+        muscles = Muscles(skeleton, options.muscles, where, fit_ranges) if options.muscles is not None else None
+        if muscles is not None:
+            components.append(muscles)
+        for spec in getattr(options, "components", ()):
+            components.append(_extra_component(spec, skeleton))
+        components.append(JointReactions(skeleton, muscles, self.skeleton_component))
+        super().__init__(components, options.parameters)
+        self.muscles = muscles.muscles if muscles is not None else None
+        self.paths = muscles.paths if muscles is not None else None
+        self.tendon = muscles.tendon if muscles is not None else "rigid"
+        self.mass_parameters = [(i, par.target.split("/")[1]) for i, par in enumerate(self.parameters)
+                                if par.target.startswith("body/")]
+        self.skeleton_component.mass_parameters = self.mass_parameters
+        if self.mass_parameters and self.mode != "implicit":
+            first = self.parameters[self.mass_parameters[0][0]]
+            raise InputError(f"{first.where}.target", "body mass parameters need implicit dynamics "
+                                                      "(dynamics.mode: implicit)")
+
+    @property
+    def actuators(self) -> list[tuple]:
+        """(coordinate, ActuatorSpec) of each coordinate actuator, in control order."""
+        return self._actuators.actuators
+
+    @property
+    def passive(self) -> list:
+        return self._passive.passive
+
+
+def _extra_component(spec, skeleton):
+    """A ``dynamics.components`` entry built by its registered type's ``from_spec``."""
+    cls = COMPONENT_TYPES.get(spec.type)
+    if cls is None:
+        raise InputError(f"{spec.where}.type", f"unknown component type '{spec.type}'" +
+                         suggest(spec.type, COMPONENT_TYPES, "registered types"))
+    return cls.from_spec(spec.name, spec.params, skeleton, spec.where)
+
+
+__all__ = ["COMPONENT_TYPES", "Dynamics", "MusculoskeletalDynamics", "register_component"]
