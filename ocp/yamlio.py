@@ -6,7 +6,6 @@ key path and saying what was expected; unknown keys get the nearest valid key su
 """
 from __future__ import annotations
 
-import difflib
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -15,7 +14,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .errors import InputError
+from .errors import InputError, suggest
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -87,9 +86,7 @@ class Reader:
             self.fail(key, f"expected a mapping with keys {', '.join(allowed)}, got {describe(value)}")
         for k in value:
             if k not in allowed:
-                near = difflib.get_close_matches(str(k), allowed, n=1)
-                hint = f"; did you mean '{near[0]}'?" if near else f"; valid keys: {', '.join(allowed)}"
-                self.fail(join_key(key, k), f"unknown key '{k}'{hint}")
+                self.fail(join_key(key, k), f"unknown key '{k}'" + suggest(str(k), allowed, "valid keys"))
         for k in required:
             if k not in value:
                 self.fail(join_key(key, k), "missing required key")
@@ -139,8 +136,6 @@ def describe(value: Any) -> str:
 
 
 def unknown_name(r: Reader, key: str, value: str, what: str, valid) -> None:
-    near = difflib.get_close_matches(value, list(valid), n=1)
-    hint = f"; did you mean '{near[0]}'?" if near else f"; known: {', '.join(valid)}"
-    r.fail(key, f"unknown {what} '{value}'{hint}")
+    r.fail(key, f"unknown {what} '{value}'" + suggest(value, valid, "known"))
 
 

@@ -8,7 +8,6 @@ forces at fibre–tendon equilibrium (:func:`evaluate_muscles`).
 """
 from __future__ import annotations
 
-import difflib
 import json
 from collections.abc import Mapping
 from pathlib import Path
@@ -16,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, suggest
 from .skeleton import Skeleton
 
 STATE_KEYS = ("coordinates", "speeds", "accelerations", "activations")
@@ -143,9 +142,7 @@ def _state(item: Any, where: str, sk: Skeleton) -> dict[str, np.ndarray]:
         raise InputError(where, f"expected an object with keys {', '.join(STATE_KEYS)}")
     for k in item:
         if k not in STATE_KEYS:
-            near = difflib.get_close_matches(str(k), STATE_KEYS, n=1)
-            raise InputError(f"{where} {k}", f"unknown key '{k}'" + (f"; did you mean '{near[0]}'?" if near else
-                                                                     f"; valid keys: {', '.join(STATE_KEYS)}"))
+            raise InputError(f"{where} {k}", f"unknown key '{k}'" + suggest(str(k), STATE_KEYS, "valid keys"))
     out = {}
     for key, sym, base in (("coordinates", "q", sk.default_q), ("speeds", "v", np.zeros(sk.n_q)),
                            ("accelerations", "a", np.zeros(sk.n_q))):
@@ -155,9 +152,8 @@ def _state(item: Any, where: str, sk: Skeleton) -> dict[str, np.ndarray]:
             raise InputError(f"{where} {key}", "expected an object {coordinate name: number}")
         for name, value in given.items():
             if name not in sk.coordinate_names:
-                near = difflib.get_close_matches(name, sk.coordinate_names, n=1)
-                raise InputError(f"{where} {key}.{name}", "unknown coordinate" + (
-                    f"; did you mean '{near[0]}'?" if near else f"; coordinates: {', '.join(sk.coordinate_names)}"))
+                raise InputError(f"{where} {key}.{name}", "unknown coordinate" +
+                                 suggest(name, sk.coordinate_names, "coordinates"))
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise InputError(f"{where} {key}.{name}", f"expected a number (SI units), got {value!r}")
             values[sk.coordinate_names.index(name)] = float(value)
@@ -171,9 +167,7 @@ def _state(item: Any, where: str, sk: Skeleton) -> dict[str, np.ndarray]:
     activations = np.zeros(len(muscles))
     for name, value in given.items():
         if name not in muscles:
-            near = difflib.get_close_matches(name, muscles, n=1)
-            raise InputError(f"{where} activations.{name}", "unknown muscle" + (
-                f"; did you mean '{near[0]}'?" if near else f"; muscles: {', '.join(muscles)}"))
+            raise InputError(f"{where} activations.{name}", "unknown muscle" + suggest(name, muscles, "muscles"))
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 1:
             raise InputError(f"{where} activations.{name}", f"expected a number in [0, 1], got {value!r}")
         activations[muscles.index(name)] = float(value)

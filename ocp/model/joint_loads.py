@@ -23,6 +23,7 @@ from collections.abc import Sequence
 import casadi as ca
 import numpy as np
 
+from ..errors import suggest
 from .skeleton import Skeleton, function_name
 from .spec import depth_first_order
 
@@ -33,9 +34,7 @@ def subtree_bodies(spec, joint: str) -> tuple[str, ...]:
     """Bodies at and below the child of `joint` (welded bodies included), in spec order."""
     joints = {j.name: j for j in spec.joints}
     if joint not in joints:
-        import difflib
-        near = difflib.get_close_matches(joint, list(joints), n=1)
-        raise KeyError(f"unknown joint '{joint}'" + (f"; did you mean '{near[0]}'?" if near else ""))
+        raise KeyError(f"unknown joint '{joint}'" + suggest(joint, joints))
     child = joints[joint].child
     found = {child, *depth_first_order(spec.joints, root=child)}
     return tuple(b.name for b in spec.bodies if b.name in found)

@@ -99,7 +99,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, suggest
 from .functions import (
     OSIM_FUNCTION_TAGS,
     Constant,
@@ -768,9 +768,7 @@ def _coordinate_reference(r: _Osim, element, tags: tuple[str, ...], coordinates:
         if text:
             name = text.rstrip("/").rsplit("/", 1)[-1]
             if name not in coordinates:
-                import difflib
-                near = difflib.get_close_matches(name, sorted(coordinates), n=1)
-                r.fail(element, tag, f"unknown coordinate {text!r}" + (f"; did you mean '{near[0]}'?" if near else ""))
+                r.fail(element, tag, f"unknown coordinate {text!r}" + suggest(name, sorted(coordinates)))
             return name
     if required:
         r.fail(element, tags[0], "missing coordinate")

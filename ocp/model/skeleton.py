@@ -33,6 +33,7 @@ import casadi as ca
 import numpy as np
 import pinocchio as pin
 
+from ..errors import suggest
 from .spec import JOINT_MOTIONS, ModelSpec, TransformSpec, axis_rotation
 
 GROUND = "ground"
@@ -317,9 +318,7 @@ class Skeleton:
         try:
             return self.frame_names.index(name)
         except ValueError:
-            import difflib
-            near = difflib.get_close_matches(name, self.frame_names, n=1)
-            raise KeyError(f"unknown body or point '{name}'" + (f"; did you mean '{near[0]}'?" if near else "")) from None
+            raise KeyError(f"unknown body or point '{name}'" + suggest(name, self.frame_names)) from None
 
     def frame_position(self, name: str) -> ca.Function:
         """q → position (3, m, ground) of a body frame origin or named point."""

@@ -1,28 +1,32 @@
-"""Goals (objective terms or endpoint constraints) and constraints, built from the spec.
+"""Goals (objective terms or constraints on their values) and constraints, as registered types.
 
 A goal contributes ``weight * value`` to the objective, where the value is an integral over
 the phase of a per-grid-point ``integrand(x, z, u, p)`` and/or an ``endpoint`` term of the
-initial/final point and the final time. With ``mode: constraint`` an endpoint goal's value is
-bounded instead (``bounds: [lo, hi]``). The objective breakdown per named goal is kept.
+initial/final point and the final time (and/or a term of all grid values). With ``mode:
+constraint`` the value is bounded instead (``bounds: [lo, hi]``; Moco's pattern), for every
+goal type. The objective breakdown per named goal is kept.
 
-Goal types (``type:``): ``effort`` (∫ Σ|u|^exponent dt over controls matching ``controls``;
-by default actuator controls and muscle excitations, not tendon-force derivatives),
-``final_time`` (t_f, s), ``endpoint`` (an output at ``at: initial|final``; ``sense:
-minimize|maximize``), ``integral`` (∫ output^exponent dt).
-Constraint types: ``path`` (an output within ``bounds`` at every grid point), ``endpoint``
-(an output at ``at`` within ``bounds``), ``equal`` (``pairs`` of outputs equal at every grid
-point, e.g. left = right).
+Each type is a class registered in :data:`GOALS` or :data:`CONSTRAINTS` that declares its YAML
+keys (:class:`ocp.problem.keys.Key`: kind, unit, default) once; the problem-file validator
+and its hints come from these declarations (docs/problem_yaml.md lists the types).
 """
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import casadi as ca
 
 from ..errors import InputError
-from .spec import ConstraintSpec, GoalSpec
+from .keys import Key, Registry
+
+GOALS = Registry("goal")
+CONSTRAINTS = Registry("constraint")
+#: keys every goal has: its weight in the objective, its mode and, in constraint mode, the bounds
+COMMON_GOAL_KEYS = {"weight": Key("number", default=1.0, doc="factor of the goal value in the objective"),
+                    "mode": Key("choice", choices=("cost", "constraint"), doc="default: the type's"),
+                    "bounds": Key("interval", "SI units of the goal value", doc="[lower, upper] in constraint mode")}
 
 
 @dataclass(frozen=True)
@@ -54,6 +58,49 @@ class Constraint:
     at: str  # "path" | "initial" | "final"
 
 
+@dataclass(frozen=True)
+class GoalContext:
+    """What a goal type may need besides its spec and the model: its mode, the problem file's
+    folder (for tables) and whether the final time is fixed."""
+
+    mode: str
+    base_dir: str = "."
+    fixed_time: bool = True
+
+
+class GoalType:
+    """A goal type: declared ``keys`` (besides :data:`COMMON_GOAL_KEYS`), the ``default_mode``,
+    and :meth:`build`, which returns the :class:`Goal` (its mode and bounds are set by
+    :func:`make_goal`)."""
+
+    type_name = ""
+    keys: dict[str, Key] = {}
+    default_mode = "cost"
+
+    @classmethod
+    def default_bounds(cls, params: dict) -> tuple[float, float] | None:
+        """Bounds in constraint mode when none are given (None: bounds are required)."""
+        return None
+
+    @classmethod
+    def build(cls, spec, model, ctx: GoalContext) -> Goal:
+        raise NotImplementedError
+
+
+def make_goal(spec, model, base_dir: str = ".", fixed_time: bool = True) -> Goal:
+    """The goal a (validated) :class:`~ocp.problem.spec.GoalSpec` describes, on `model`."""
+    cls = GOALS.types[spec.type]
+    mode = spec.params.get("mode", cls.default_mode)
+    goal = cls.build(spec, model, GoalContext(mode, base_dir, fixed_time))
+    bounds = spec.params.get("bounds") or cls.default_bounds(spec.params)
+    return replace(goal, mode=mode, bounds=tuple(bounds) if bounds is not None else None)
+
+
+def make_constraint(spec, model) -> Constraint:
+    """The constraint a (validated) :class:`~ocp.problem.spec.ConstraintSpec` describes."""
+    return CONSTRAINTS.types[spec.type].build(spec, model)
+
+
 def _output(model, name: str, where: str) -> ca.Function:
     if not isinstance(name, str):
         raise InputError(f"{where}.output", f"expected an output name, got {name!r}")
@@ -63,74 +110,159 @@ def _output(model, name: str, where: str) -> ca.Function:
         raise InputError(f"{where}.output", str(exc).strip("'\"")) from None
 
 
-def make_goal(spec: GoalSpec, model, base_dir: str = ".", fixed_time: bool = True) -> Goal:
-    p, w = spec.params, spec.where
-    mode = p.get("mode", "cost")
-    if mode not in ("cost", "constraint"):
-        raise InputError(f"{w}.mode", f"expected cost or constraint, got {mode!r}")
-    bounds = tuple(p["bounds"]) if "bounds" in p else None
-    if mode == "constraint" and bounds is None:
-        raise InputError(f"{w}.bounds", "a goal in constraint mode needs bounds: [lower, upper]")
-    if spec.type == "periodicity":
-        return _periodicity(spec, model)
-    if spec.type == "average_speed":
-        out = _output(model, p["output"], w)
-        target = float(p["target"])
-        b = bounds if bounds is not None else (target, target)
-        mode = p.get("mode", "constraint")
-        return Goal(spec.name, spec.weight, w, mode=mode, bounds=b,
-                    endpoint=lambda p0, pf, t0, tf: (pf(out) - p0(out)) / (tf - t0) - (0 if mode == "constraint"
-                                                                                        else target))
-    if spec.type == "effort":
-        exponent = p.get("exponent", 2)
-        if not isinstance(exponent, (int, float)) or isinstance(exponent, bool) or exponent < 1:
-            raise InputError(f"{w}.exponent", f"expected a number >= 1, got {exponent!r}")
-        # like Moco's MocoControlGoal: actuator controls and excitations, not the tendon-force
-        # derivatives of implicit tendons (unless asked for by an explicit pattern)
-        idx = _matching_controls(model, p, w, skip_derivatives="controls" not in p)
+def _scalar_output(model, name: str, where: str) -> ca.Function:
+    out = _output(model, name, where)
+    if out.size1_out(0) != 1:
+        raise InputError(f"{where}.output", f"'{name}' has {out.size1_out(0)} components; pick one with [i]")
+    return out
+
+
+@GOALS.register("effort")
+class Effort(GoalType):
+    """∫ Σ|u|^exponent dt over the controls matching ``controls``; by default actuator controls
+    and muscle excitations, not tendon-force derivatives (Moco's MocoControlGoal)."""
+
+    keys = {"exponent": Key("number", default=2, minimum=1, doc="exponent of |u|"),
+            "controls": Key("string", doc="regex over control names (or their last part)"),
+            "divide_by_displacement": Key("boolean", default=False, doc="divide by |Δ CoM| (m)")}
+
+    @classmethod
+    def build(cls, spec, model, ctx):
+        p = spec.params
+        exponent = p["exponent"]
+        idx = _matching_controls(model, p, spec.where, skip_derivatives="controls" not in p)
         x, z, u, pp = _point_symbols(model)
         sel = ca.vertcat(*[u[i] for i in idx])
         val = ca.sumsqr(sel) if exponent == 2 else ca.sum1((sel ** 2 + 1e-12) ** (exponent / 2))
         f = ca.Function(f"effort_{spec.name}", [x, z, u, pp], [val])
         divide = None
-        if p.get("divide_by_displacement", False):  # Moco's divide_by_displacement: |Δ CoM|
+        if p["divide_by_displacement"]:  # Moco's divide_by_displacement: |Δ CoM|
             com = model.output("com_position")
             divide = lambda p0, pf, t0, tf: ca.norm_2(pf(com) - p0(com))  # noqa: E731
-        return Goal(spec.name, spec.weight, w, integrand=f, divide_by=divide)
-    if spec.type == "final_time":
-        return Goal(spec.name, spec.weight, w, endpoint=lambda p0, pf, t0, tf: tf - t0, mode=mode, bounds=bounds)
-    if spec.type == "endpoint":
-        out = _output(model, p["output"], w)
-        if out.size1_out(0) != 1:
-            raise InputError(f"{w}.output", f"'{p['output']}' has {out.size1_out(0)} components; pick one with [i]")
-        at = p.get("at", "final")
-        if at not in ("initial", "final"):
-            raise InputError(f"{w}.at", f"expected initial or final, got {at!r}")
-        sense = p.get("sense", "minimize")
-        if sense not in ("minimize", "maximize"):
-            raise InputError(f"{w}.sense", f"expected minimize or maximize, got {sense!r}")
-        sign = -1.0 if sense == "maximize" and mode == "cost" else 1.0
-        return Goal(spec.name, spec.weight, w, mode=mode, bounds=bounds,
+        return Goal(spec.name, spec.weight, spec.where, integrand=f, divide_by=divide)
+
+
+@GOALS.register("final_time")
+class FinalTime(GoalType):
+    """The phase's duration t_f − t_0 (s)."""
+
+    @classmethod
+    def build(cls, spec, model, ctx):
+        return Goal(spec.name, spec.weight, spec.where, endpoint=lambda p0, pf, t0, tf: tf - t0)
+
+
+@GOALS.register("endpoint")
+class Endpoint(GoalType):
+    """A scalar output at the initial or final point, minimized or maximized."""
+
+    keys = {"output": Key("string", required=True, doc="a scalar output name (name[i] for one component)"),
+            "at": Key("choice", default="final", choices=("initial", "final")),
+            "sense": Key("choice", default="minimize", choices=("minimize", "maximize"))}
+
+    @classmethod
+    def build(cls, spec, model, ctx):
+        p = spec.params
+        out = _scalar_output(model, p["output"], spec.where)
+        sign = -1.0 if p["sense"] == "maximize" and ctx.mode == "cost" else 1.0
+        at = p["at"]
+        return Goal(spec.name, spec.weight, spec.where,
                     endpoint=lambda p0, pf, t0, tf: sign * (p0 if at == "initial" else pf)(out))
-    if spec.type == "integral":
-        out = _output(model, p["output"], w)
-        exponent = p.get("exponent", 1)
+
+
+@GOALS.register("integral")
+class Integral(GoalType):
+    """∫ Σ output^exponent dt (over the output's components)."""
+
+    keys = {"output": Key("string", required=True), "exponent": Key("number", default=1)}
+
+    @classmethod
+    def build(cls, spec, model, ctx):
+        out = _output(model, spec.params["output"], spec.where)
         x, z, u, pp = _point_symbols(model)
-        val = ca.sum1(out(x, z, u, pp) ** exponent)
-        return Goal(spec.name, spec.weight, w, integrand=ca.Function(f"integral_{spec.name}", [x, z, u, pp], [val]))
-    if spec.type == "state_tracking":
-        return _state_tracking(spec, model, base_dir, fixed_time)
-    if spec.type == "contact_tracking":
-        return _contact_tracking(spec, model, base_dir, fixed_time)
-    if spec.type == "control_rate":
-        idx = _matching_controls(model, p, w)
+        val = ca.sum1(out(x, z, u, pp) ** spec.params["exponent"])
+        return Goal(spec.name, spec.weight, spec.where,
+                    integrand=ca.Function(f"integral_{spec.name}", [x, z, u, pp], [val]))
+
+
+@GOALS.register("state_tracking")
+class StateTracking(GoalType):
+    """∫ Σ wᵢ (xᵢ − refᵢ(t))² dt for the states with a column in a table (sinew names, OpenSim
+    state paths or coordinate names); fixed final time."""
+
+    keys = {"file": Key("string", required=True, doc=".sto/.mot table, relative to the problem file"),
+            "weights": Key("mapping", doc="{state regex: weight}; states not matched get 0"),
+            "lowpass_hz": Key("number", "Hz", doc="4th-order Butterworth cut-off")}
+
+    @classmethod
+    def build(cls, spec, model, ctx):
+        return _state_tracking(spec, model, ctx.base_dir, ctx.fixed_time)
+
+
+@GOALS.register("periodicity")
+class Periodicity(GoalType):
+    """Final values equal the initial ones (``same``), their negatives (``negate``) or each
+    other's (``swap`` pairs); a constraint by default, Σ residual² in cost mode."""
+
+    keys = {"same": Key("list"), "swap": Key("list"), "negate": Key("list")}
+    default_mode = "constraint"
+
+    @classmethod
+    def default_bounds(cls, params):
+        return (0.0, 0.0)
+
+    @classmethod
+    def build(cls, spec, model, ctx):
+        return _periodicity(spec, model, ctx.mode)
+
+
+@GOALS.register("contact_tracking")
+class ContactTracking(GoalType):
+    """∫ Σ (F_group − ref(t))² dt: summed contact-sphere forces per group against table columns
+    ``<prefix>x|y|z`` (N; ``normalize`` divides each by its largest |value|)."""
+
+    keys = {"file": Key("string", required=True), "groups": Key("mapping", required=True),
+            "normalize": Key("boolean", default=False), "lowpass_hz": Key("number", "Hz")}
+
+    @classmethod
+    def build(cls, spec, model, ctx):
+        return _contact_tracking(spec, model, ctx.base_dir, ctx.fixed_time)
+
+
+@GOALS.register("control_rate")
+class ControlRate(GoalType):
+    """Σ (Δu/Δt)² Δt over the grid for the controls matching ``controls`` (default all)."""
+
+    keys = {"controls": Key("string")}
+
+    @classmethod
+    def build(cls, spec, model, ctx):
+        idx = _matching_controls(model, spec.params, spec.where)
 
         def rates(X, Z, U, times, idx=idx):
             dU = U[idx, 1:] - U[idx, :-1]
             dt = times[1:] - times[:-1]
             return ca.sum2(ca.sum1(dU ** 2) / dt)  # Σ (Δu/Δt)² Δt
-        return Goal(spec.name, spec.weight, w, on_grid=rates)
-    raise InputError(f"{w}.type", f"goal type {spec.type!r} is not implemented yet")
+        return Goal(spec.name, spec.weight, spec.where, on_grid=rates)
+
+
+@GOALS.register("average_speed")
+class AverageSpeed(GoalType):
+    """(output(t_f) − output(t_0)) / (t_f − t_0) equal to ``target`` (a constraint by default;
+    in cost mode the difference from the target)."""
+
+    keys = {"output": Key("string", required=True), "target": Key("number", "SI units per s", required=True)}
+    default_mode = "constraint"
+
+    @classmethod
+    def default_bounds(cls, params):
+        return (params["target"], params["target"])
+
+    @classmethod
+    def build(cls, spec, model, ctx):
+        out = _output(model, spec.params["output"], spec.where)
+        offset = 0 if ctx.mode == "constraint" else spec.params["target"]
+        return Goal(spec.name, spec.weight, spec.where,
+                    endpoint=lambda p0, pf, t0, tf: (pf(out) - p0(out)) / (tf - t0) - offset)
 
 
 def _matching_controls(model, params, where: str, skip_derivatives: bool = False) -> list[int]:
@@ -146,7 +278,7 @@ def _matching_controls(model, params, where: str, skip_derivatives: bool = False
     return idx
 
 
-def _read_table(spec: GoalSpec, base_dir: str, fixed_time: bool):
+def _read_table(spec, base_dir: str, fixed_time: bool):
     from pathlib import Path
 
     from ..io.sto import read_sto
@@ -161,7 +293,7 @@ def _read_table(spec: GoalSpec, base_dir: str, fixed_time: bool):
         raise InputError(f"{w}.file", f"{exc}") from None
 
 
-def _reference(spec: GoalSpec, time, data):
+def _reference(spec, time, data):
     """Cubic spline of (optionally low-pass filtered) table rows, checked to cover the phase."""
     import numpy as np
     from scipy.interpolate import CubicSpline
@@ -187,7 +319,7 @@ def _point_symbols(model):
                                          ("u", len(model.control_names)), ("p", len(model.parameter_names)))]
 
 
-def _contact_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) -> Goal:
+def _contact_tracking(spec, model, base_dir: str, fixed_time: bool) -> Goal:
     import numpy as np
 
     p, w = spec.params, spec.where
@@ -218,7 +350,7 @@ def _contact_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) ->
     return Goal(spec.name, spec.weight, w, integrand=f, reference=_reference(spec, time, data))
 
 
-def _state_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) -> Goal:
+def _state_tracking(spec, model, base_dir: str, fixed_time: bool) -> Goal:
     import numpy as np
 
     from ..io.sto import variable_columns
@@ -252,7 +384,7 @@ def _state_tracking(spec: GoalSpec, model, base_dir: str, fixed_time: bool) -> G
     return Goal(spec.name, spec.weight, w, integrand=f, reference=_reference(spec, time, data))
 
 
-def _periodicity(spec: GoalSpec, model) -> Goal:
+def _periodicity(spec, model, mode: str) -> Goal:
     p, w = spec.params, spec.where
     names = [*model.state_names, *model.control_names]
     pairs: list[tuple[str, str, float]] = []  # (final variable, initial variable, sign)
@@ -273,19 +405,59 @@ def _periodicity(spec: GoalSpec, model) -> Goal:
     if not pairs:
         raise InputError(w, "a periodicity goal needs same, swap or negate entries")
     outs = {n: model.output(n) for pair in pairs for n in pair[:2]}
-    mode = p.get("mode", "constraint")
 
     def residual(p0, pf, t0, tf):
         r = ca.vertcat(*[pf(outs[a]) - sign * p0(outs[b]) for a, b, sign in pairs])
         return r if mode == "constraint" else ca.sumsqr(r)
-    return Goal(spec.name, spec.weight, w, endpoint=residual, mode=mode,
-                bounds=tuple(p["bounds"]) if "bounds" in p else (0.0, 0.0))
+    return Goal(spec.name, spec.weight, w, endpoint=residual)
 
 
-def make_constraint(spec: ConstraintSpec, model) -> Constraint:
-    if spec.type == "equal":  # pairs of outputs equal at every grid point (e.g. left = right)
+class ConstraintType:
+    """A constraint type: declared ``keys`` and :meth:`build` → :class:`Constraint`."""
+
+    type_name = ""
+    keys: dict[str, Key] = {}
+
+    @classmethod
+    def build(cls, spec, model) -> Constraint:
+        raise NotImplementedError
+
+
+@CONSTRAINTS.register("path")
+class PathBound(ConstraintType):
+    """An output within ``bounds`` at every grid point."""
+
+    keys = {"output": Key("string", required=True), "bounds": Key("interval", "SI units", required=True)}
+
+    @classmethod
+    def build(cls, spec, model):
+        out = _output(model, spec.params["output"], spec.where)
+        return Constraint(spec.name, spec.where, out, tuple(spec.params["bounds"]), "path")
+
+
+@CONSTRAINTS.register("endpoint")
+class EndpointBound(ConstraintType):
+    """An output within ``bounds`` at the initial or final point."""
+
+    keys = {"output": Key("string", required=True), "at": Key("choice", required=True, choices=("initial", "final")),
+            "bounds": Key("interval", "SI units", required=True)}
+
+    @classmethod
+    def build(cls, spec, model):
+        out = _output(model, spec.params["output"], spec.where)
+        return Constraint(spec.name, spec.where, out, tuple(spec.params["bounds"]), spec.params["at"])
+
+
+@CONSTRAINTS.register("equal")
+class Equal(ConstraintType):
+    """``pairs`` of outputs equal at every grid point (e.g. left = right)."""
+
+    keys = {"pairs": Key("list", required=True, doc="[[output, output], ...]")}
+
+    @classmethod
+    def build(cls, spec, model):
         pairs = spec.params["pairs"]
-        if not isinstance(pairs, list) or not pairs:
+        if not pairs:
             raise InputError(f"{spec.where}.pairs", "expected a list of [output, output] pairs")
         diffs = []
         args = _point_symbols(model)
@@ -296,6 +468,3 @@ def make_constraint(spec: ConstraintSpec, model) -> Constraint:
             diffs.append(a(*args) - b(*args))
         f = ca.Function(f"equal_{spec.name}", args, [ca.vertcat(*diffs)])
         return Constraint(spec.name, spec.where, f, (0.0, 0.0), "path")
-    out = _output(model, spec.params["output"], spec.where)
-    at = "path" if spec.type == "path" else spec.params["at"]
-    return Constraint(spec.name, spec.where, out, tuple(spec.params["bounds"]), at)

@@ -6,14 +6,13 @@
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import re
 import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, suggest
 from .goals import Constraint, Goal, make_constraint, make_goal
 from .spec import ProblemSpec
 
@@ -94,9 +93,7 @@ def variable_infos(spec: ProblemSpec, model) -> dict[str, VariableInfo]:
     for v in spec.variables:
         matched = [n for n in names if re.fullmatch(v.pattern, n)]
         if not matched:
-            near = difflib.get_close_matches(v.pattern, names, n=1)
-            raise InputError(v.where, "matches no variable" + (f"; did you mean '{near[0]}'?" if near else
-                                                               f"; variables: {', '.join(names)}"))
+            raise InputError(v.where, "matches no variable" + suggest(v.pattern, names, "variables"))
         for n in matched:
             s = settings[n]
             if v.bounds == "from_model":

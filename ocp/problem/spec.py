@@ -17,28 +17,11 @@ from typing import Any
 
 from ..errors import InputError
 from ..yamlio import Reader, beside, describe, read_yaml
+from .keys import read_keys
 
 SCHEMES = ("trapezoidal", "hermite_simpson", "radau")
 MODES = ("implicit", "explicit")
 
-#: goal type → (allowed keys besides type/weight, required keys)
-GOAL_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "effort": (("exponent", "controls", "divide_by_displacement"), ()),
-    "final_time": ((), ()),
-    "endpoint": (("output", "at", "sense"), ("output",)),
-    "integral": (("output", "exponent"), ("output",)),
-    "state_tracking": (("file", "weights", "lowpass_hz"), ("file",)),
-    "periodicity": (("same", "swap", "negate"), ()),
-    "contact_tracking": (("file", "groups", "normalize", "lowpass_hz"), ("file", "groups")),
-    "control_rate": (("controls",), ()),
-    "average_speed": (("output", "target"), ("output", "target")),
-}
-#: constraint type → (allowed keys, required keys)
-CONSTRAINT_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "path": (("output", "bounds"), ("output", "bounds")),
-    "endpoint": (("output", "at", "bounds"), ("output", "at", "bounds")),
-    "equal": (("pairs",), ("pairs",)),
-}
 TOP_KEYS = ("name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
             "solver", "guess", "parameters", "metrics", "references")
 #: task metric sets for summary.json (``metrics: [jump]``; ocp/analysis/metrics.py)
@@ -504,39 +487,27 @@ def _variables(r: Reader, data: Any) -> tuple[VariableSpec, ...]:
     return tuple(out)
 
 
-def _typed(r: Reader, value: Any, key: str, table: Mapping, what: str) -> tuple[str, Mapping]:
-    if not isinstance(value, Mapping) or "type" not in value:
-        r.fail(key, f"expected a mapping with a 'type' ({', '.join(table)})")
-    t = value["type"]
-    if t not in table:
-        import difflib
-        near = difflib.get_close_matches(str(t), list(table), n=1)
-        hint = f"did you mean '{near[0]}'? " if near else ""
-        r.fail(f"{key}.type", f"unknown {what} type {t!r}; {hint}valid types: {', '.join(table)}")
-    return t, value
-
-
 def _goal(r: Reader, name: str, value: Any) -> GoalSpec:
+    """A goal entry checked against its registered type's declared keys (ocp/problem/goals.py)."""
+    from .goals import COMMON_GOAL_KEYS, GOALS
+
     key = f"goals.{name}"
-    t, value = _typed(r, value, key, GOAL_KEYS, "goal")
-    allowed, required = GOAL_KEYS[t]
-    r.mapping(value, key, ("type", "weight", "mode", "bounds", *allowed), required=required)
-    weight = r.number(value.get("weight", 1.0), f"{key}.weight", "(-)")
-    params = {k: v for k, v in value.items() if k not in ("type", "weight")}
-    return GoalSpec(name, t, weight, params, r.where(key))
+    cls = GOALS.lookup(r, value, key)
+    params = read_keys(r, value, key, {**COMMON_GOAL_KEYS, **cls.keys})
+    weight = params.pop("weight")
+    if params.get("mode", cls.default_mode) == "constraint" and "bounds" not in params \
+            and cls.default_bounds(params) is None:
+        r.fail(f"{key}.bounds", "a goal in constraint mode needs bounds: [lower, upper]")
+    return GoalSpec(name, cls.type_name, weight, params, r.where(key))
 
 
 def _constraint(r: Reader, name: str, value: Any) -> ConstraintSpec:
+    """A constraint entry checked against its registered type's declared keys."""
+    from .goals import CONSTRAINTS
+
     key = f"constraints.{name}"
-    t, value = _typed(r, value, key, CONSTRAINT_KEYS, "constraint")
-    allowed, required = CONSTRAINT_KEYS[t]
-    r.mapping(value, key, ("type", *allowed), required=required)
-    params = {k: v for k, v in value.items() if k != "type"}
-    if "bounds" in params:
-        params["bounds"] = _interval(r, params["bounds"], f"{key}.bounds", "SI units")
-    if "at" in params and params["at"] not in ("initial", "final"):
-        r.fail(f"{key}.at", f"expected initial or final, got {describe(params['at'])}")
-    return ConstraintSpec(name, t, params, r.where(key))
+    cls = CONSTRAINTS.lookup(r, value, key)
+    return ConstraintSpec(name, cls.type_name, read_keys(r, value, key, cls.keys), r.where(key))
 
 
 def _density(r: Reader, data: Any) -> tuple[tuple[float, float], ...]:

@@ -180,11 +180,11 @@ class Transcription:
             R = on_grid(model.residual)[:, first:]
             nr = R.shape[0]
             add(R, 0.0, 0.0, lambda r, nr=nr: f"{file}: dynamics residual {r % nr} @ point {r // nr + first}")
-        for c in model.path_constraints:
+        for c in getattr(model, "path_constraints", ()):
             V = on_grid(c.fn)[:, first:]
             nv = V.shape[0]
             add(V, c.lower, c.upper, lambda r, c=c, nv=nv: f"{file}: {c.label} @ point {r // nv + first}")
-        for c in model.initial_constraints:
+        for c in getattr(model, "initial_constraints", ()):
             add(c.fn(X[:, 0], Z[:, 0], U[:, 0], P), c.lower, c.upper, lambda r, c=c: f"{file}: {c.label} @ point 0")
         for c in pb.constraints:
             if c.at == "path":

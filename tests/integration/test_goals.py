@@ -142,3 +142,37 @@ def test_control_rate_goal_smooths_the_controls(tmp_path):
     assert smooth.objective_terms["rate"] == pytest.approx(expected, rel=1e-9)
     tv = lambda s: np.abs(np.diff(s.get("/control/x"))).sum()  # noqa: E731
     assert tv(smooth) < tv(plain)
+
+
+@pytest.mark.parametrize("effort", [{"type": "effort"}, {"type": "integral", "output": "/control/x", "exponent": 2}])
+def test_effort_in_constraint_mode_bounds_the_minimum_time(tmp_path, effort):
+    """Minimum time for the slider from rest at 0 to rest at 1 m with ∫u² dt ≤ E as a constraint
+    (``mode: constraint``, which effort and integral goals used to accept and ignore). The least
+    effort in time T is 12 d² m² / (F² T³) (F = 10 N per unit control, m = 1 kg, d = 1 m), so the
+    bound E = 0.015 is active and the optimum takes T = (0.12 / E)^(1/3) = 2 s; without it the
+    final time sits at its lower bound 0.5 s."""
+    slider = str(ROOT / "tests/data/models/slider/model.yaml")
+    base = {"model": slider, "dynamics": {"actuators": {"x": {"optimal_force": 10.0, "bounds": [-5, 5]}}},
+            "time": {"final": [0.5, 4.0]}, "mesh": {"intervals": 10},
+            "variables": {"/q/x": {"initial": 0.0, "final": 1.0}, "/qdot/x": {"initial": 0.0, "final": 0.0}},
+            "goals": {"time": {"type": "final_time"}}, "solver": {"print_level": 0, "tolerance": 1e-10}}
+    _, free = solve(tmp_path, base)
+    assert free.success and free.time[-1] == pytest.approx(0.5, abs=1e-7)  # Ipopt relaxes bounds by 1e-8 relative
+    bounded = {**base, "goals": {**base["goals"], "effort": {**effort, "mode": "constraint", "bounds": [0, 0.015]}}}
+    _, sol = solve(tmp_path, bounded)
+    assert sol.success, sol.status
+    assert sol.time[-1] == pytest.approx(2.0, rel=1e-6)
+    assert set(sol.objective_terms) == {"time"}
+    u = sol.get("/control/x")
+    assert np.trapezoid(u ** 2, sol.time) == pytest.approx(0.015, rel=1e-2)  # u is linear in t
+
+
+def test_constraint_mode_without_bounds_is_an_input_error(tmp_path):
+    from ocp.errors import InputError
+
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump({"model": str(ROOT / "tests/data/models/slider/model.yaml"), "time": {"final": 1.0},
+                                    "dynamics": {"actuators": {"x": {"optimal_force": 1.0}}},
+                                    "goals": {"effort": {"type": "effort", "mode": "constraint"}}}))
+    with pytest.raises(InputError, match="goals.effort.bounds: a goal in constraint mode needs bounds"):
+        load_problem_spec(path)
