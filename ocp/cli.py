@@ -63,6 +63,7 @@ def _overrides(items: list[str]) -> dict:
 def _cmd_check(args) -> int:
     from .problem.phases import PhasedSpec, load_spec
     from .problem.problem import build_problem
+    from .transcription import transcribe
 
     spec = load_spec(args.problem, _overrides(args.set))
     if isinstance(spec, PhasedSpec):
@@ -72,7 +73,7 @@ def _cmd_check(args) -> int:
         print(f"problem {spec.name} ({spec.file}): NLP built in {prun.nlp.build_time_s:.3f} s")
         print(prun.summary_text())
         return 0
-    nlp = build_problem(spec).transcribe()
+    nlp = transcribe(build_problem(spec))
     print(f"problem {spec.name} ({spec.file}): {spec.mesh.scheme}, {spec.mesh.intervals} mesh intervals, "
           f"{spec.mode} dynamics; NLP built in {nlp.build_time_s:.3f} s")
     print(nlp.summary())
@@ -229,11 +230,18 @@ def _cmd_solve(args) -> int:
 
 
 def _report(sol, info: dict, out, times: str) -> int:
-    """The closing lines of ``sinew solve``; the exit code (0 solved, 1 solver failure)."""
+    """The closing lines of ``sinew solve``; the exit code (0 solved, 1 solver failure). A
+    failed solve also lists its most violated constraints (label with file, key and node)."""
     word = "solved" if sol.success else "FAILED"
     print(f"{word}: {sol.status} after {sol.iterations} iterations, objective {sol.objective:.6g} "
           f"({', '.join(f'{k} {v:.4g}' for k, v in sol.objective_terms.items())}); {times}; "
           f"solve {sol.solve_time_s:.2f} s, total {info['wall_time_s']:.2f} s")
+    worst = info.get("most_violated", [])
+    if worst:
+        print(f"most violated constraints at the last iterate ({len(worst)} shown):")
+        for v in worst:
+            print(f"  {v['violation']:.3e} outside [{v['lower']:.6g}, {v['upper']:.6g}] "
+                  f"(value {v['value']:.6g}): {v['label']}")
     print(f"results: {out}")
     return 0 if sol.success else 1
 

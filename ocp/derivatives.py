@@ -30,6 +30,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from .compiler import COMPILE_FLAGS, c_compiler, cache_dir, compile_library
 from .nlp import NLP
 
 
@@ -48,11 +49,9 @@ def _point_functions(fn: ca.Function, n_diff: int):
 
 def compiled_functions(functions: list[ca.Function]) -> list[ca.Function]:
     """Each Function generated as C, compiled to its own shared library and loaded
-    (``casadi.external``). A library is cached under :func:`ocp.solver.cache_dir` by a hash of
+    (``casadi.external``). A library is cached under :func:`ocp.compiler.cache_dir` by a hash of
     the Function's serialization, the CasADi version and the flags; missing ones are compiled
     in parallel (one compiler per core), in a temporary folder, then renamed into place."""
-    from .solver import COMPILE_FLAGS, c_compiler, cache_dir, compile_library
-
     where = cache_dir()
     libs = []
     for fn in functions:

@@ -17,6 +17,7 @@ file/key it comes from (``g_labels``).
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -125,6 +126,22 @@ class NLP:
     @property
     def n_constraints(self) -> int:
         return int(self.g.numel())
+
+    @functools.cached_property
+    def _g_function(self) -> ca.Function:
+        return ca.Function("g", [self.w, self.p], [self.g])
+
+    def violations(self, w, p=None, count: int = 10, tolerance: float = 0.0) -> list[dict]:
+        """The `count` most violated constraints at the scaled point `w` (NLP parameters `p`,
+        default the problem's), largest first: ``label`` (file, key, node), ``value``,
+        ``lower``, ``upper`` and ``violation`` (distance outside the bounds, in the units of
+        the constraint as transcribed: defects scaled by their state's scale, residuals in SI
+        units); only those above `tolerance`."""
+        g = np.array(self._g_function(w, self.p_default if p is None else p)).ravel()
+        viol = np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
+        order = np.argsort(-viol, kind="stable")[:count]
+        return [{"label": self.g_labels[i], "value": float(g[i]), "lower": float(self.lbg[i]),
+                 "upper": float(self.ubg[i]), "violation": float(viol[i])} for i in order if viol[i] > tolerance]
 
     def summary(self) -> str:
         jac = ca.Function("jac_g", [self.w], [ca.jacobian(self.g, self.w)])

@@ -20,9 +20,10 @@ from .errors import InputError
 from .nlp import NLP
 from .problem.phases import PhasedSpec
 from .problem.problem import build_problem
-from .run import Run, ipopt_settings, summary
+from .run import Run, ipopt_settings, most_violated, summary
 from .solver import Solver, SolverResult
 from .trajectory import Solution, Trajectory
+from .transcription import transcribe
 
 
 @dataclass
@@ -44,7 +45,7 @@ class PhasedRun:
         runs = []
         for ps in spec.phases:
             problem = build_problem(ps)
-            runs.append(Run(problem, problem.transcribe(), None))
+            runs.append(Run(problem, transcribe(problem), None))
         nlps = [r.nlp for r in runs]
         p_names = nlps[0].p_names
         for name, n in zip(spec.phase_names, nlps):
@@ -182,6 +183,6 @@ def phased_summary(prun: PhasedRun, sol: PhasedSolution, wall_time_s: float) -> 
             "objective_terms": sol.objective_terms, "wall_time_s": wall_time_s,
             "nlp_build_time_s": nlp.build_time_s, "solver_init_time_s": prun.solver.init_time_s,
             "solve_time_s": sol.solve_time_s, "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints,
-            "final_time": float(sol.phases[-1].time[-1]),
+            "final_time": float(sol.phases[-1].time[-1]), **most_violated(nlp, sol),
             "phases": {name: {**summary(r, s, wall_time_s), "initial_time": float(s.time[0])}
                        for name, r, s in zip(prun.spec.phase_names, prun.runs, sol.phases)}}

@@ -13,6 +13,7 @@ from .problem.problem import Problem, build_problem
 from .problem.spec import ProblemSpec
 from .solver import IpoptSettings, Solver
 from .trajectory import Solution, Trajectory
+from .transcription import transcribe
 
 
 def ipopt_settings(s, output_file: str | None = None, print_level: int | None = None,
@@ -45,7 +46,7 @@ class Run:
     def build(cls, spec: ProblemSpec, output_file: str | None = None, print_level: int | None = None,
               progress: bool = False) -> Run:
         problem = build_problem(spec)
-        nlp = problem.transcribe()
+        nlp = transcribe(problem)
         return cls(problem, nlp, Solver(nlp, ipopt_settings(spec.solver, output_file, print_level), progress=progress))
 
     def default_guess(self, settings: dict | None = None) -> Trajectory:
@@ -208,7 +209,19 @@ def summary(run: Run, sol: Solution, wall_time_s: float) -> dict:
             "solve_time_s": sol.solve_time_s,
             "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints,
             "n_intervals": nlp.extras["n_intervals"], "scheme": nlp.extras["scheme"],
-            "final_time": float(sol.time[-1]), "metrics": _metrics(run, sol)}
+            "final_time": float(sol.time[-1]), "metrics": _metrics(run, sol), **most_violated(nlp, sol)}
+
+
+#: how many of the most violated constraints summary.json (and the CLI) report for a failed solve
+N_VIOLATIONS = 10
+
+
+def most_violated(nlp, sol) -> dict:
+    """``{"most_violated": [...]}`` for a failed solve (:meth:`ocp.nlp.NLP.violations` at the
+    last iterate), else nothing."""
+    if sol.success or sol.w is None:
+        return {}
+    return {"most_violated": nlp.violations(sol.w, count=N_VIOLATIONS)}
 
 
 def _metrics(run: Run, sol: Solution) -> dict:

@@ -123,8 +123,13 @@ class Dynamics:
     @functools.cached_property
     def residual(self) -> ca.Function:
         """(x, z, u, p) → algebraic residuals (e.g. inverse dynamics − applied forces, N m or N), or empty."""
-        parts = [r for eq in self._assembled[1] for r in eq.residuals]
+        parts = [r for eq in self._assembled[1] for _, r in eq.residuals]
         return self._point_function("residual", ca.vertcat(*parts) if parts else ca.SX(0, 1))
+
+    @functools.cached_property
+    def residual_names(self) -> list[str]:
+        """What each row of :attr:`residual` is (e.g. "equation of motion of 'knee_r'")."""
+        return [n for eq in self._assembled[1] for names, _ in eq.residuals for n in names]
 
     def _constraints(self, kind: str) -> list[PointConstraint]:
         return [PointConstraint(label, self._point_function(fname, expr), lo, hi)
@@ -230,12 +235,18 @@ class MusculoskeletalDynamics(Dynamics):
 
 
 def _extra_component(spec, skeleton):
-    """A ``dynamics.components`` entry built by its registered type's ``from_spec``."""
+    """A ``dynamics.components`` entry: its keys checked against the registered type's declared
+    ``keys`` (:class:`ocp.problem.keys.Key`), then built by the type's
+    ``from_spec(name, params, skeleton, where)``."""
+    from ..problem.keys import read_keys
+    from ..yamlio import Reader
+
     cls = COMPONENT_TYPES.get(spec.type)
     if cls is None:
         raise InputError(f"{spec.where}.type", f"unknown component type '{spec.type}'" +
                          suggest(spec.type, COMPONENT_TYPES, "registered types"))
-    return cls.from_spec(spec.name, spec.params, skeleton, spec.where)
+    params = read_keys(Reader(spec.file), {"type": spec.type, **spec.params}, spec.key, getattr(cls, "keys", {}))
+    return cls.from_spec(spec.name, params, skeleton, spec.where)
 
 
 __all__ = ["COMPONENT_TYPES", "Dynamics", "MusculoskeletalDynamics", "register_component"]

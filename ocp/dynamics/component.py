@@ -65,7 +65,7 @@ class Equations:
     """A component's equations at one grid point (each list may be empty)."""
 
     xdot: list = field(default_factory=list)          # SX, one entry per block of its states, in order
-    residuals: list = field(default_factory=list)     # SX, = 0
+    residuals: list = field(default_factory=list)     # (names of its rows, SX), = 0
     #: (label, Function name, SX, lower, upper) at every grid point / at the initial point
     path: list = field(default_factory=list)
     initial: list = field(default_factory=list)

@@ -85,7 +85,8 @@ class Muscles(Base):
         s.tau = s.tau + ca.mtimes(arms.T, values["tendon_force"])
 
     def equations(self, s: System) -> Equations:
-        return Equations(xdot=list(self.values["xdot"]), residuals=list(self.values["residual"]))
+        names = [f"fibre-tendon equilibrium of '{m}'" for m in self.names]
+        return Equations(xdot=list(self.values["xdot"]), residuals=[(names, r) for r in self.values["residual"]])
 
     def outputs(self, s: System) -> Outputs:
         mu = self.values

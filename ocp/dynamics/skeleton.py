@@ -47,7 +47,7 @@ class SkeletonComponent(Base):
             for i, body in self.mass_parameters:  # exact: inverse dynamics is linear in the masses
                 m0 = sk.spec.bodies[sk.body_names.index(body)].mass
                 tau_id = tau_id + (s.p[i] / m0 - 1.0) * sk.mass_sensitivity(body)(s.q, s.v, s.a)
-            eq.residuals.append(tau_id - s.tau)
+            eq.residuals.append(([f"equation of motion of '{c}'" for c in sk.coordinate_names], tau_id - s.tau))
         return eq
 
     def _com(self, s: System):

@@ -1,7 +1,7 @@
 """Problem: a dynamics model, time bounds, variable infos, goals and constraints.
 
 :func:`build_problem` turns a validated :class:`~ocp.problem.spec.ProblemSpec` into a
-:class:`Problem`; :meth:`Problem.transcribe` makes the NLP.
+:class:`Problem`; :func:`ocp.transcription.transcribe` makes the NLP.
 """
 from __future__ import annotations
 
@@ -39,15 +39,6 @@ class Problem:
     @property
     def name(self) -> str:
         return self.spec.name
-
-    def transcribe(self):
-        from ..transcription import Transcription, make_scheme
-        from ..transcription.base import mesh_boundaries
-
-        mesh = self.spec.mesh
-        scheme = make_scheme(mesh.scheme, mesh.degree)
-        boundaries = mesh_boundaries(mesh.intervals, mesh.density) if mesh.density else None
-        return Transcription(self, scheme, mesh.intervals, max(1, self.spec.solver.threads), boundaries).build()
 
 
 def build_problem(spec: ProblemSpec) -> Problem:

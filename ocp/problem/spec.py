@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from ..yamlio import Reader, beside, describe, read_yaml
+from ..yamlio import Reader, beside, describe, join_key, read_yaml
 from .keys import read_keys
 
 SCHEMES = ("trapezoidal", "hermite_simpson", "radau")
@@ -59,6 +59,23 @@ class LoopSpec:
     point_b: str
     directions: tuple[int, ...] = (0, 1, 2)
     where: str = ""
+
+
+@dataclass(frozen=True)
+class ComponentSpec:
+    """An extra dynamics component (``dynamics.components.<name>``) of a registered type
+    (:func:`ocp.dynamics.register_component`); its keys are checked against the type's declared
+    ``keys`` when the model is built. ``file``/``key`` locate it for error messages."""
+
+    name: str
+    type: str
+    params: dict[str, Any]
+    file: str
+    key: str
+
+    @property
+    def where(self) -> str:
+        return f"{self.file}: {self.key}"
 
 
 @dataclass(frozen=True)
@@ -162,6 +179,7 @@ class DynamicsOptions:
     parameters: tuple[ParameterSpec, ...] = ()
     muscles: MuscleOptions | None = None
     loops: tuple[LoopSpec, ...] = ()
+    components: tuple[ComponentSpec, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -184,6 +202,7 @@ class ProblemSpec:
     parameters: tuple[ParameterSpec, ...] = ()
     muscles: MuscleOptions | None = None
     loops: tuple[LoopSpec, ...] = ()
+    components: tuple[ComponentSpec, ...] = ()
     metrics: tuple[str, ...] = ()  # task metric sets (METRIC_SETS)
     references: dict[str, str] = field(default_factory=dict)  # {coordinates|grf: table path} for figures, resolved
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
@@ -191,7 +210,7 @@ class ProblemSpec:
     @property
     def dynamics(self) -> DynamicsOptions:
         return DynamicsOptions(self.mode, self.actuators, self.contact, self.passive, self.parameters, self.muscles,
-                               self.loops)
+                               self.loops, self.components)
 
     @property
     def free_final_time(self) -> bool:
@@ -261,7 +280,14 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     if not Path(model).is_absolute() and (Path(file).parent / model).exists():
         model = str(Path(file).parent / model)
     dyn = r.mapping(data.get("dynamics", {}) or {}, "dynamics", ("mode", "actuators", "contact", "passive",
-                                                                  "muscles", "loops"))
+                                                                  "muscles", "loops", "components"))
+    components = []
+    for cname, c in _named(r, dyn.get("components", {}) or {}, "dynamics.components").items():
+        key = f"dynamics.components.{cname}"
+        if not isinstance(c, Mapping) or not isinstance(c.get("type"), str):
+            r.fail(key, f"expected a mapping with a component 'type', got {describe(c)}")
+        components.append(ComponentSpec(r.name(cname, key), c["type"], {k: v for k, v in c.items() if k != "type"},
+                                        file, join_key(prefix, key)))
     loops = []
     for lname, lp in _named(r, dyn.get("loops", {}) or {}, "dynamics.loops").items():
         key = f"dynamics.loops.{lname}"
@@ -361,7 +387,7 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
                        final_time=tf, mesh=MeshSpec(intervals, scheme, degree, tuple(refine_from), density), variables=variables, goals=goals,
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
                        resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters),
-                       muscles=muscles, loops=tuple(loops), metrics=tuple(metrics),
+                       muscles=muscles, loops=tuple(loops), components=tuple(components), metrics=tuple(metrics),
                        references=references)
 
 

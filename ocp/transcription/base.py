@@ -179,7 +179,8 @@ class Transcription:
         if model.residual.numel_out(0):
             R = on_grid(model.residual)[:, first:]
             nr = R.shape[0]
-            add(R, 0.0, 0.0, lambda r, nr=nr: f"{file}: dynamics residual {r % nr} @ point {r // nr + first}")
+            rn = getattr(model, "residual_names", None) or [f"dynamics residual {i}" for i in range(nr)]
+            add(R, 0.0, 0.0, lambda r, nr=nr, rn=rn: f"{file}: {rn[r % nr]} @ point {r // nr + first}")
         for c in getattr(model, "path_constraints", ()):
             V = on_grid(c.fn)[:, first:]
             nv = V.shape[0]

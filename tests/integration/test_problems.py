@@ -15,6 +15,7 @@ from ocp.phased import PhasedRun
 from ocp.problem.phases import PhasedSpec, load_spec
 from ocp.problem.problem import build_problem
 from ocp.problem.spec import load_problem_spec
+from ocp.transcription import transcribe
 
 ROOT = Path(__file__).resolve().parents[2]
 PROBLEMS = sorted(p for p in (ROOT / "problems").rglob("*.yaml") if not p.parent.name.startswith("_"))
@@ -30,7 +31,7 @@ def test_problem_loads_and_builds(path):
     if isinstance(spec, PhasedSpec):
         nlp = PhasedRun.build(spec, print_level=0).nlp
     else:
-        nlp = build_problem(spec).transcribe()
+        nlp = transcribe(build_problem(spec))
     assert nlp.n_variables > 0 and nlp.n_constraints > 0
 
 
@@ -200,3 +201,19 @@ def test_mesh_density_gives_a_non_uniform_grid(tmp_path):
     sol = run.solve()
     assert sol.success
     assert sol.time == pytest.approx([0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0])
+
+
+def test_failed_solve_reports_the_most_violated_constraints(tmp_path):
+    """A solve stopped after 2 iterations fails (exit 1) and names its most violated
+    constraints by file, key and node, in the output and in summary.json."""
+    import json
+
+    path = write(tmp_path, solver={"max_iterations": 2})
+    r = sinew("solve", path, "--out", tmp_path / "res", "--quiet")
+    assert r.returncode == 1, r.stderr
+    assert "most violated constraints at the last iterate" in r.stdout
+    summary = json.loads(next((tmp_path / "res" / "problem").glob("*/summary.json")).read_text())
+    worst = summary["most_violated"]
+    assert 0 < len(worst) <= 10 and worst[0]["violation"] >= worst[-1]["violation"] > 0
+    assert all(str(path) in v["label"] and "@" in v["label"] for v in worst)
+    assert worst[0]["label"] in r.stdout

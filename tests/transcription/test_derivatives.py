@@ -16,6 +16,7 @@ import yaml
 from ocp.derivatives import per_point_derivatives
 from ocp.problem.problem import build_problem
 from ocp.problem.spec import load_problem_spec
+from ocp.transcription import transcribe
 from ocp.run import Run
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -71,13 +72,13 @@ def compare(nlp, seed=0):
 @pytest.mark.parametrize("case", list(CASES))
 def test_per_point_derivatives_equal_casadi_whole_nlp(case):
     path, overrides = CASES[case]
-    nlp = build_problem(load_problem_spec(path, overrides)).transcribe()
+    nlp = transcribe(build_problem(load_problem_spec(path, overrides)))
     errors = compare(nlp)
     assert max(errors.values()) < 1e-12, errors
 
 
 def test_per_point_derivatives_with_design_variables_and_parameters(tmp_path):
-    nlp = build_problem(load_problem_spec(damped_pendulum(tmp_path))).transcribe()
+    nlp = transcribe(build_problem(load_problem_spec(damped_pendulum(tmp_path))))
     assert nlp.layout.design_names == ("c",) and nlp.p_names == ("m",)
     errors = compare(nlp)
     assert max(errors.values()) < 1e-12, errors
