@@ -184,7 +184,7 @@ def _solve_continued(args, spec, tmp):
     meshes = [] if args.guess else [*spec.mesh.refine_from, spec.mesh.intervals]  # the continuation's
 
     def announce(run):
-        n = run.nlp.extras["n_intervals"]
+        n = run.nlp.n_intervals
         step = f" (mesh {meshes.index(n) + 1} of {len(meshes)}, {n} intervals)" if len(meshes) > 1 else ""
         print(f"solving {spec.name}{step}: {run.nlp.summary()}", flush=True)
 

@@ -84,7 +84,7 @@ def per_point_derivatives(nlp: NLP, n_threads: int = 1, compile: bool = False) -
     """``jac_g`` and ``hess_lag`` Functions for ``casadi.nlpsol`` (its options of those names),
     built from the NLP's per-point Functions (module docstring); with `compile`, the per-point
     Jacobians and Hessians run as compiled C (:func:`compiled_functions`)."""
-    calls = nlp.extras["grid_calls"]
+    calls = nlp.grid_calls
     w, p = nlp.w, nlp.p
     n_w = w.numel()
     if not calls:
@@ -92,14 +92,15 @@ def per_point_derivatives(nlp: NLP, n_threads: int = 1, compile: bool = False) -
     syms = [ca.MX.sym(f"phi{j}", *c.out.shape) for j, c in enumerate(calls)]
     f_o, g_o = ca.graph_substitute([nlp.f, nlp.g], [c.out for c in calls], syms)
 
-    # vec(Y) = A w + b, point-major (the columns of [X; Z; U; P] one after the other)
-    grid = nlp.extras["grid"]
-    Y = ca.vertcat(*grid)
-    A_expr = ca.jacobian(ca.vec(Y), w)
-    if ca.depends_on(A_expr, ca.vertcat(w, p)):
-        raise ValueError("the grid matrices are not linear in the NLP variables")
-    A = ca.DM(ca.Function("A", [w, p], [A_expr])(np.zeros(n_w), np.zeros(p.numel())))
-    n_points = Y.shape[1]
+    # vec(Y) = A w + b for each grid (one per phase), point-major (the columns of [X; Z; U; P]
+    # one after the other)
+    selections: dict[int, ca.DM] = {}
+    for c in calls:
+        if id(c.grid) not in selections:
+            A_expr = ca.jacobian(ca.vec(ca.vertcat(*c.grid)), w)
+            if ca.depends_on(A_expr, ca.vertcat(w, p)):
+                raise ValueError("the grid matrices are not linear in the NLP variables")
+            selections[id(c.grid)] = ca.DM(ca.Function("A", [w, p], [A_expr])(np.zeros(n_w), np.zeros(p.numel())))
 
     # outer derivatives, over [w; vec(Φ)]
     sigma, lam = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g_o.numel())
@@ -113,20 +114,22 @@ def per_point_derivatives(nlp: NLP, n_threads: int = 1, compile: bool = False) -
 
     # the grid Functions' values and per-point derivatives at w
     Phi = [c.out for c in calls]
-    points = [_point_functions(c.fn, len(grid)) for c in calls]
+    points = [_point_functions(c.fn, len(c.grid)) for c in calls]
     if compile:
         fns = compiled_functions([f for jac, hess, _ in points for f in (jac, hess)])
         points = [(fns[2 * k], fns[2 * k + 1], n_y) for k, (_, _, n_y) in enumerate(points)]
-    D = ca.vertcat(*[ca.mtimes(_blockdiag(jac.map(n_points, "thread", n_threads)(*grid, *c.extra), n_y), A)
+    D = ca.vertcat(*[ca.mtimes(_blockdiag(jac.map(c.out.shape[1], "thread", n_threads)(*c.grid, *c.extra), n_y),
+                               selections[id(c.grid)])
                      for c, (jac, _, n_y) in zip(calls, points)])
     g_val, G_w, G_phi = outer_jac(w, p, *Phi)
     L_ww, L_wphi, L_phiphi, mu = outer_hess(w, p, *Phi, sigma, lam)
     H_points, offset = 0, 0
     for c, (_, hess, n_y) in zip(calls, points):
-        n_out = c.out.shape[0]
+        n_out, n_points = c.out.shape
+        A = selections[id(c.grid)]
         mu_c = ca.reshape(mu[offset: offset + n_out * n_points], n_out, n_points)
         offset += n_out * n_points
-        H_pts = hess.map(n_points, "thread", n_threads)(*grid, *c.extra, mu_c)
+        H_pts = hess.map(n_points, "thread", n_threads)(*c.grid, *c.extra, mu_c)
         H_points = H_points + ca.mtimes(A.T, ca.mtimes(_blockdiag(H_pts, n_y), A))
     cross = ca.mtimes(L_wphi, D)
     hess = L_ww + cross + cross.T + H_points

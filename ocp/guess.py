@@ -24,7 +24,7 @@ def from_bounds(problem, nlp, linear: bool = False, settings: dict | None = None
     (midpoints of those bounds) where both are given. `settings`: the ``guess:`` mapping to
     apply (default the problem's; a ``guess.starts`` entry gives another)."""
     lay, infos = nlp.layout, problem.infos
-    s = nlp.extras["fractions"]
+    s = nlp.fractions
     tf = _mid(*problem.spec.final_time)
 
     model_guess = getattr(problem.model, "default_guess", lambda name: None)

@@ -18,7 +18,7 @@ file/key it comes from (``g_labels``).
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -84,13 +84,15 @@ class VarLayout:
 @dataclass(frozen=True)
 class GridCall:
     """One per-point Function evaluated at every grid point: ``fn(X, Z, U, P, *extra)`` mapped
-    over the columns of the grid matrices (``NLP.extras["grid"]``, linear in the NLP
+    over the columns of the grid matrices ``grid = (X, Z, U, P)`` (linear in the NLP
     variables), giving ``out`` (n_out × n_points); `extra` is constant data (e.g. a tracking
-    reference). Structure-exploiting derivatives (:mod:`ocp.derivatives`) use these."""
+    reference). Structure-exploiting derivatives (:mod:`ocp.derivatives`) use these; the
+    calls of a multi-phase NLP each carry their own phase's grid."""
 
     fn: ca.Function
     extra: tuple
     out: ca.MX
+    grid: tuple
 
 
 @dataclass(frozen=True)
@@ -113,7 +115,18 @@ class NLP:
     objective_terms: ca.Function  # (w, p) -> weighted goal values
     goal_names: tuple[str, ...]
     build_time_s: float = 0.0
-    extras: dict = field(default_factory=dict)
+    #: the mesh: scheme name, number of intervals, quadrature weights and normalized grid times
+    #: (a multi-phase NLP has one per phase, in its phases' NLPs)
+    scheme: str = ""
+    n_intervals: int = 0
+    quadrature: np.ndarray | None = None
+    fractions: np.ndarray | None = None
+    #: every per-point Function mapped over a grid (:mod:`ocp.derivatives`) and the threads of the maps
+    grid_calls: tuple[GridCall, ...] = ()
+    threads: int = 1
+    #: multi-phase NLPs: the phases and the number of boundary constraints linking them
+    phase_names: tuple[str, ...] = ()
+    n_links: int = 0
 
     def problem(self) -> dict:
         """The symbolic problem as ``casadi.nlpsol`` takes it."""

@@ -17,7 +17,7 @@ import casadi as ca
 import numpy as np
 
 from .errors import InputError
-from .nlp import NLP
+from .nlp import NLP, GridCall
 from .problem.phases import PhasedSpec
 from .problem.problem import build_problem
 from .run import Run, ipopt_settings, most_violated, summary
@@ -57,13 +57,19 @@ class PhasedRun:
         w = ca.MX.sym("w", int(offsets[-1]))
         p = ca.MX.sym("p", len(p_names))
         w_slices = tuple(slice(int(a), int(b)) for a, b in pairwise(offsets))
-        fs, gs, terms = [], [], []
+        fs, gs, terms, calls = [], [], [], []
         for k, n in enumerate(nlps):
-            phase = ca.Function(f"phase_{k}", [n.w, n.p], [n.f, n.g, n.objective_terms(n.w, n.p)])
-            f_k, g_k, t_k = phase(w[w_slices[k]], p)
-            fs.append(f_k)
-            gs.append(g_k)
-            terms.append(t_k)
+            # each phase's expressions on its slice of w (substituted together, so the per-point
+            # calls stay shared nodes of f and g: per-point derivatives work on the composite)
+            n_grid = len(n.grid_calls[0].grid) if n.grid_calls else 0
+            grid = n.grid_calls[0].grid if n.grid_calls else ()
+            exprs = ca.substitute([n.f, n.g, n.objective_terms(n.w, n.p), *grid, *(c.out for c in n.grid_calls)],
+                                  [n.w, n.p], [w[w_slices[k]], p])
+            fs.append(exprs[0])
+            gs.append(exprs[1])
+            terms.append(exprs[2])
+            phase_grid = tuple(exprs[3:3 + n_grid])
+            calls += [GridCall(c.fn, c.extra, out, phase_grid) for c, out in zip(n.grid_calls, exprs[3 + n_grid:])]
         g_sizes = [n.n_constraints for n in nlps]
         g_off = np.concatenate([[0], np.cumsum(g_sizes)]).astype(int)
         g_slices = tuple(slice(int(a), int(b)) for a, b in pairwise(g_off))
@@ -78,14 +84,14 @@ class PhasedRun:
                   time=None, objective_terms=ca.Function("objective_terms", [w, p], [ca.vertcat(*terms)]),
                   goal_names=tuple(f"{ph}/{gn}" for ph, n in zip(spec.phase_names, nlps) for gn in n.goal_names),
                   build_time_s=time.perf_counter() - t_start,
-                  extras={"phases": spec.phase_names, "n_links": n_links})
-        settings = ipopt_settings(spec.solver, output_file, print_level, phased=True)
+                  grid_calls=tuple(calls), threads=nlps[0].threads, phase_names=spec.phase_names, n_links=n_links)
+        settings = ipopt_settings(spec.solver, output_file, print_level)
         return cls(spec, tuple(runs), nlp, Solver(nlp, settings, progress=progress), w_slices, g_slices)
 
     def summary_text(self) -> str:
         parts = [f"{name}: {r.nlp.summary()}" for name, r in zip(self.spec.phase_names, self.runs)]
         return (f"{len(self.runs)} phases, {self.nlp.n_variables} variables, {self.nlp.n_constraints} constraints "
-                f"({self.nlp.extras['n_links']} links)\n  " + "\n  ".join(parts))
+                f"({self.nlp.n_links} links)\n  " + "\n  ".join(parts))
 
     def default_guess(self) -> list[Trajectory]:
         """Each phase's own default guess (its ``guess:`` settings), in order."""
@@ -112,9 +118,9 @@ class PhasedRun:
             part = dataclasses.replace(result, w=result.w[ws], lam_w=result.lam_w[ws], lam_g=result.lam_g[gs])
             sol = r.solution(part)
             if t_end is not None:
-                sol = dataclasses.replace(sol, time=sol.time - sol.time[0] + t_end)
+                sol = sol.replace(time=sol.time - sol.time[0] + t_end)
             t_end = float(sol.time[-1])
-            out.append(dataclasses.replace(sol, objective=float(sum(sol.objective_terms.values()))))
+            out.append(sol.replace(objective=float(sum(sol.objective_terms.values()))))
         terms = {f"{phase}/{goal}": v for phase, sol in zip(self.spec.phase_names, out)
                  for goal, v in sol.objective_terms.items()}  # = nlp.goal_names, already evaluated per phase
         return PhasedSolution(tuple(out), result, terms)

@@ -10,22 +10,16 @@ import numpy as np
 
 from . import guess as guesses
 from .problem.problem import Problem, build_problem
-from .problem.spec import ProblemSpec
-from .solver import IpoptSettings, Solver
+from .problem.spec import ProblemSpec, SolverSpec
+from .solver import Solver
 from .trajectory import Solution, Trajectory
 from .transcription import transcribe
 
 
-def ipopt_settings(s, output_file: str | None = None, print_level: int | None = None,
-                   phased: bool = False) -> IpoptSettings:
-    """Solver settings from a problem's ``solver:`` spec (print level overridable); ``derivatives:
-    auto`` is per_point, or whole for a `phased` problem (whose NLP has no per-point structure)."""
-    derivatives = ("whole" if phased else "per_point") if s.derivatives == "auto" else s.derivatives
-    return IpoptSettings(tolerance=s.tolerance, constraint_tolerance=s.constraint_tolerance,
-                         max_iterations=s.max_iterations, max_wall_time=s.max_wall_time,
-                         linear_solver=s.linear_solver, hessian=s.hessian, expand=s.expand,
-                         compile=s.compile, derivatives=derivatives, objective_scale=s.objective_scale,
-                         print_level=s.print_level if print_level is None else print_level, output_file=output_file)
+def ipopt_settings(s: SolverSpec, output_file: str | None = None, print_level: int | None = None) -> SolverSpec:
+    """A problem's ``solver:`` settings with Ipopt's log file and, if given, another console
+    print level."""
+    return replace(s, output_file=output_file, print_level=s.print_level if print_level is None else print_level)
 
 
 #: Ipopt's initial barrier parameter on a finer mesh started from the coarser mesh's optimum
@@ -208,7 +202,7 @@ def summary(run: Run, sol: Solution, wall_time_s: float) -> dict:
             "solver_init_time_s": run.solver.init_time_s if run.solver is not None else 0.0,
             "solve_time_s": sol.solve_time_s,
             "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints,
-            "n_intervals": nlp.extras["n_intervals"], "scheme": nlp.extras["scheme"],
+            "n_intervals": nlp.n_intervals, "scheme": nlp.scheme,
             "final_time": float(sol.time[-1]), "metrics": _metrics(run, sol), **most_violated(nlp, sol)}
 
 

@@ -14,7 +14,7 @@ import hashlib
 import os
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import casadi as ca
@@ -22,83 +22,12 @@ import numpy as np
 
 from .compiler import COMPILE_FLAGS, c_compiler, cache_dir, compile_library
 from .nlp import NLP
+from .problem.spec import SolverSpec
 
 
 
-@dataclass(frozen=True)
-class IpoptSettings:
-    """Ipopt options used by sinew (all others are Ipopt's defaults).
-
-    Attributes
-    ----------
-    tolerance : float
-        Ipopt ``tol`` and ``dual_inf_tol`` scale (-).
-    constraint_tolerance : float
-        ``constr_viol_tol`` (SI units of the scaled constraints).
-    max_iterations : int
-    max_wall_time : float
-        s.
-    linear_solver : str
-        ``mumps`` (bundled) unless another is installed.
-    hessian : str
-        ``exact`` (CasADi AD, default) or ``limited_memory`` (L-BFGS).
-    print_level : int
-        Ipopt print level for the console (0 silences it).
-    expand : bool
-        Expand the MX graph to SX before solving (faster evaluation, more memory).
-    derivatives : str
-        ``whole`` (CasADi differentiates the whole NLP, expanded or not per `expand`) or
-        ``per_point`` (each grid point's Functions differentiated once and assembled,
-        :mod:`ocp.derivatives`: builds in a fraction of the time, evaluates like ``expand``).
-    compile : bool
-        Generate C code and compile it with the system C compiler (``$CC``, else ``cc``).
-        With ``whole`` derivatives: the NLP and its derivatives (CasADi code generation of the
-        unexpanded graph; ``expand`` is then ignored), cached under :func:`cache_dir` by a
-        hash of the NLP graph. With ``per_point``: the per-point Jacobians and Hessians (one
-        library per Function, cached by a hash of it, so every mesh of a problem shares them).
-        Only the first solve pays for the compilation.
-    output_file : str or None
-        Also write Ipopt's log (print level 5) here.
-    objective_scale : float
-        Ipopt's ``obj_scaling_factor`` (-): Ipopt minimises the objective times this (on top of
-        its own gradient-based scaling). It changes the iterates, not the problem; reported
-        objectives are unscaled.
-    """
-
-    tolerance: float = 1e-6
-    constraint_tolerance: float = 1e-6
-    max_iterations: int = 3000
-    max_wall_time: float = 1e20
-    linear_solver: str = "mumps"
-    hessian: str = "exact"
-    print_level: int = 5
-    expand: bool = True
-    derivatives: str = "whole"
-    compile: bool = False
-    output_file: str | None = None
-    objective_scale: float = 1.0
-
-    def ipopt_options(self, warm_start: bool = False, mu_init: float | None = None) -> dict:
-        """Ipopt's options; `mu_init`: start with this barrier parameter and (almost) no push away
-        from the bounds, for a primal guess that is already a converged solution (mesh
-        continuation)."""
-        opts = {"tol": self.tolerance, "constr_viol_tol": self.constraint_tolerance,
-                "max_iter": self.max_iterations, "max_wall_time": self.max_wall_time,
-                "linear_solver": self.linear_solver, "print_level": self.print_level,
-                "hessian_approximation": "exact" if self.hessian == "exact" else "limited-memory",
-                "sb": "yes"}
-        if self.objective_scale != 1.0:
-            opts["obj_scaling_factor"] = self.objective_scale
-        if self.output_file:
-            opts.update({"output_file": self.output_file, "file_print_level": 5})
-        if mu_init is not None:
-            opts.update({"mu_init": mu_init, "bound_push": 1e-6, "bound_frac": 1e-6})
-        if warm_start:
-            opts.update({"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
-                         "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
-                         "warm_start_slack_bound_frac": 1e-9, "warm_start_mult_bound_push": 1e-9,
-                         "mu_init": 1e-9 if self.tolerance < 1e-8 else 1e-7})
-        return opts
+#: the solver settings are the problem's ``solver:`` spec (one dataclass; the old name stays)
+IpoptSettings = SolverSpec
 
 
 @dataclass(frozen=True)
@@ -176,11 +105,14 @@ def casadi_openblas() -> ctypes.CDLL | None:
 class Solver:
     """Builds the Ipopt solver for an NLP once; :meth:`solve` may be called many times."""
 
-    def __init__(self, nlp: NLP, settings: IpoptSettings | None = None, progress: bool = False):
+    def __init__(self, nlp: NLP, settings: SolverSpec | None = None, progress: bool = False):
         single_threaded_linear_algebra()
         keep_freed_memory()
         self.nlp = nlp
-        self.settings = settings or IpoptSettings()
+        settings = settings or SolverSpec()
+        if settings.derivatives == "auto":  # per point wherever the NLP has grid calls to exploit
+            settings = replace(settings, derivatives="per_point" if nlp.grid_calls else "whole")
+        self.settings = settings
         self.progress = ProgressPrinter(nlp) if progress else None
         self._solvers: dict[tuple, ca.Function] = {}
         #: s spent constructing Ipopt solvers (CasADi derivatives, expansion or compilation)
@@ -192,7 +124,7 @@ class Solver:
         continuation solvers of this NLP."""
         from .derivatives import per_point_derivatives
 
-        return per_point_derivatives(self.nlp, self.nlp.extras["threads"], compile=self.settings.compile)
+        return per_point_derivatives(self.nlp, self.nlp.threads, compile=self.settings.compile)
 
     def _solver(self, warm: bool, mu_init: float | None = None) -> ca.Function:
         key = (warm, mu_init)
@@ -214,7 +146,7 @@ class Solver:
     def solve(self, w0, lam_w0=None, lam_g0=None, p=None, mu_init: float | None = None) -> SolverResult:
         """Solve from the scaled guess ``w0``; with multipliers given, an Ipopt warm start.
         ``p``: NLP parameter values (default: the problem's); ``mu_init``: see
-        :meth:`IpoptSettings.ipopt_options`."""
+        :meth:`ocp.problem.spec.SolverSpec.ipopt_options`."""
         warm = lam_w0 is not None and lam_g0 is not None
         nlp = self.nlp
         args = {"x0": np.clip(np.asarray(w0, float), nlp.lbw, nlp.ubw), "lbx": nlp.lbw, "ubx": nlp.ubw,
@@ -236,7 +168,7 @@ class Solver:
             solve_time_s=elapsed, p=np.asarray(args["p"], float), stats={k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))})
 
 
-def compiled_nlp(nlp: NLP, settings: IpoptSettings) -> Path:
+def compiled_nlp(nlp: NLP, settings: SolverSpec) -> Path:
     """The shared library of the NLP's functions (objective, constraints, their derivatives and,
     for the exact Hessian, the Lagrangian Hessian) that ``casadi.nlpsol`` loads by path.
 

@@ -86,7 +86,12 @@ class Solution(Trajectory):
         return object.__getattribute__(self, name)
 
     def unseal(self) -> Solution:
+        return self.replace(sealed=False)
+
+    def replace(self, **changes) -> Solution:
+        """A copy with `changes` (field values), sealed or not as this one unless `changes` say
+        (``dataclasses.replace`` reads every field and so fails on a sealed solution)."""
         from dataclasses import fields
 
         values = {f.name: object.__getattribute__(self, f.name) for f in fields(self)}
-        return Solution(**{**values, "sealed": False})
+        return Solution(**{**values, **changes})

@@ -120,8 +120,6 @@ def parse_phased(data: Mapping, file: str) -> PhasedSpec:
         names.append(str(name))
         specs.append(spec)
         t_start = None if relative or lo != hi else t0 + lo
-    if specs[0].solver.derivatives == "per_point":
-        r.fail("solver.derivatives", "per_point derivatives are not available for phased problems; use whole")
     return PhasedSpec(name=problem, file=file, phase_names=tuple(names),
                       phases=tuple(specs), solver=specs[0].solver, continuity_exclude=tuple(exclude),
                       resolved=copy.deepcopy(dict(data)))

@@ -151,20 +151,84 @@ class MeshSpec:
 
 @dataclass(frozen=True)
 class SolverSpec:
-    """Ipopt settings (see :class:`ocp.solver.IpoptSettings`)."""
+    """The problem's ``solver:`` settings, as the solver uses them: Ipopt's options (all others are
+    Ipopt's defaults) and how the NLP's derivatives are built.
+
+    Attributes
+    ----------
+    tolerance : float
+        Ipopt ``tol`` and ``dual_inf_tol`` scale (-).
+    constraint_tolerance : float
+        ``constr_viol_tol`` (SI units of the scaled constraints).
+    max_iterations : int
+    max_wall_time : float
+        s.
+    linear_solver : str
+        ``mumps`` (bundled) unless another is installed.
+    hessian : str
+        ``exact`` (CasADi AD, default) or ``limited_memory`` (L-BFGS).
+    print_level : int
+        Ipopt print level for the console (0 silences it).
+    expand : bool
+        Expand the MX graph to SX before solving (faster evaluation, more memory).
+    threads : int
+        Threads evaluating the per-point Functions over the grid (CasADi's map; per_point or
+        ``expand: false``).
+    derivatives : str
+        ``whole`` (CasADi differentiates the whole NLP, expanded or not per `expand`),
+        ``per_point`` (each grid point's Functions differentiated once and assembled,
+        :mod:`ocp.derivatives`: builds in a fraction of the time, evaluates like ``expand``) or
+        ``auto`` (per_point wherever the NLP has per-point Functions, as every transcribed one does).
+    compile : bool
+        Generate C code and compile it with the system C compiler (``$CC``, else ``cc``).
+        With ``whole`` derivatives: the NLP and its derivatives (CasADi code generation of the
+        unexpanded graph; ``expand`` is then ignored), cached under :func:`cache_dir` by a
+        hash of the NLP graph. With ``per_point``: the per-point Jacobians and Hessians (one
+        library per Function, cached by a hash of it, so every mesh of a problem shares them).
+        Only the first solve pays for the compilation.
+    output_file : str or None
+        Also write Ipopt's log (print level 5) here.
+    objective_scale : float
+        Ipopt's ``obj_scaling_factor`` (-): Ipopt minimises the objective times this (on top of
+        its own gradient-based scaling). It changes the iterates, not the problem; reported
+        objectives are unscaled.
+    """
 
     tolerance: float = 1e-6
     constraint_tolerance: float = 1e-6
     max_iterations: int = 3000
     max_wall_time: float = 1e20
     linear_solver: str = "mumps"
-    hessian: str = "exact"  # exact | limited_memory
+    hessian: str = "exact"
     print_level: int = 5
-    expand: bool = True  # expand the NLP graph to SX (slower to build, faster per iteration)
-    threads: int = 1     # threads evaluating the per-point Functions over the grid (per_point, expand: false)
-    compile: bool = False  # per-point derivatives (or the whole NLP) as C, compiled once; see IpoptSettings
-    derivatives: str = "auto"  # auto (per_point, whole for phased problems) | whole | per_point (ocp.derivatives)
-    objective_scale: float = 1.0  # Ipopt's obj_scaling_factor: the objective as Ipopt sees it is multiplied by this
+    expand: bool = True
+    threads: int = 1
+    derivatives: str = "auto"
+    compile: bool = False
+    output_file: str | None = None
+    objective_scale: float = 1.0
+
+    def ipopt_options(self, warm_start: bool = False, mu_init: float | None = None) -> dict:
+        """Ipopt's options; `mu_init`: start with this barrier parameter and (almost) no push away
+        from the bounds, for a primal guess that is already a converged solution (mesh
+        continuation)."""
+        opts = {"tol": self.tolerance, "constr_viol_tol": self.constraint_tolerance,
+                "max_iter": self.max_iterations, "max_wall_time": self.max_wall_time,
+                "linear_solver": self.linear_solver, "print_level": self.print_level,
+                "hessian_approximation": "exact" if self.hessian == "exact" else "limited-memory",
+                "sb": "yes"}
+        if self.objective_scale != 1.0:
+            opts["obj_scaling_factor"] = self.objective_scale
+        if self.output_file:
+            opts.update({"output_file": self.output_file, "file_print_level": 5})
+        if mu_init is not None:
+            opts.update({"mu_init": mu_init, "bound_push": 1e-6, "bound_frac": 1e-6})
+        if warm_start:
+            opts.update({"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+                         "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
+                         "warm_start_slack_bound_frac": 1e-9, "warm_start_mult_bound_push": 1e-9,
+                         "mu_init": 1e-9 if self.tolerance < 1e-8 else 1e-7})
+        return opts
 
 
 @dataclass(frozen=True)

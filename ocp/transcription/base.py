@@ -150,11 +150,12 @@ class Transcription:
         # dynamics over the grid
         Pm = ca.repmat(P, 1, npts)
         grid_calls = []  # every per-point Function mapped over the grid (ocp.derivatives)
+        grid = (X, Z, U, Pm)
 
         def on_grid(fn, *extra):
-            """`fn` at every grid point: (n_out × n_points), recorded in ``extras["grid_calls"]``."""
-            out = fn.map(npts, "thread", self.n_threads)(X, Z, U, Pm, *extra)
-            grid_calls.append(GridCall(fn, extra, out))
+            """`fn` at every grid point: (n_out × n_points), recorded in ``NLP.grid_calls``."""
+            out = fn.map(npts, "thread", self.n_threads)(*grid, *extra)
+            grid_calls.append(GridCall(fn, extra, out, grid))
             return out
 
         F = on_grid(model.dynamics)
@@ -232,6 +233,5 @@ class Transcription:
                    lbg=np.concatenate(lbg) if lbg else np.zeros(0), ubg=np.concatenate(ubg) if ubg else np.zeros(0),
                    layout=layout, g_labels=tuple(labels), time=times, objective_terms=obj_terms,
                    goal_names=tuple(n for n, _ in terms), build_time_s=time.perf_counter() - t_start,
-                   extras={"scheme": sch.name, "n_intervals": N, "quadrature": self.quadrature_weights(),
-                           "fractions": self.grid_fractions(), "grid": (X, Z, U, Pm),
-                           "grid_calls": tuple(grid_calls), "threads": self.n_threads})
+                   scheme=sch.name, n_intervals=N, quadrature=self.quadrature_weights(),
+                   fractions=self.grid_fractions(), grid_calls=tuple(grid_calls), threads=self.n_threads)

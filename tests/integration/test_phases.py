@@ -115,7 +115,6 @@ def test_continuity_exclude_unlinks_a_state(tmp_path):
      "not available for phased problems"),
     ({"phases": {"a": {"duration": 1.0, "guess": {"starts": {"b": {"final_time": 0.5}}}}}}, "phases.a.guess.starts",
      "not available for phased problems"),
-    ({"solver": {"derivatives": "per_point"}}, "solver.derivatives", "not available for phased problems"),
     ({"continuity": {"exclude": ["("]}}, "continuity.exclude", "invalid regex"),
     ({"time": {"final": 1.0}}, "time.final", "unknown key 'final'"),
     ({"phases": {"a": {"duration": [0.1, 1.0]},
@@ -163,3 +162,18 @@ def test_cli_solves_a_phased_problem_and_warm_starts_from_it(tmp_path):
     assert json.loads((second[0] / "summary.json").read_text())["iterations"] <= 5
     bad = subprocess.run([*cmd, "--guess", str(tmp_path)], check=False, capture_output=True, text=True, cwd=ROOT)
     assert bad.returncode == 2 and "--guess" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_failed_phased_solve_is_reported_as_a_failure(tmp_path):
+    """A phased solve stopped after 2 iterations exits 1 with its run written and marked failed,
+    listing the most violated constraints (it raised on the sealed phase solutions)."""
+    data = effort_problem(True)
+    data["solver"] = {**data["solver"], "max_iterations": 2}
+    out = tmp_path / "results"
+    r = subprocess.run([sys.executable, "-m", "ocp", "solve", str(write(tmp_path, data)), "--out", str(out), "--quiet"],
+                       check=False, capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 1, r.stderr
+    assert "Traceback" not in r.stderr and "most violated constraints" in r.stdout
+    (run,) = list((out / "kirk2").iterdir())
+    info = json.loads((run / "summary.json").read_text())
+    assert info["status"] == "failed" and info["most_violated"]

@@ -53,7 +53,7 @@ def test_full_size_jumps(problem):
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")
     run, sol, report = solve_continued(spec, print_level=0)
     assert sol.success, sol.status
-    assert run.nlp.extras["n_intervals"] == 30
+    assert run.nlp.n_intervals == 30
     m = summary(run, sol, 0.0)["metrics"]
     assert m["jump_height_m"] > 0.15
     assert m["takeoff_vertical_velocity_mps"] > 1.2

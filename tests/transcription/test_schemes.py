@@ -142,7 +142,7 @@ def test_non_uniform_mesh_converges_at_the_scheme_order(scheme, degree, expected
     b = mesh_boundaries(16, density)
     assert np.allclose(np.diff(b), [1 / 8] * 4 + [1 / 24] * 12)
     run, sol = _solve(bryson_ho_problem(scheme, degree, 16), boundaries=b)
-    assert sol.success and np.isclose(run.nlp.extras["quadrature"].sum(), 1.0)
+    assert sol.success and np.isclose(run.nlp.quadrature.sum(), 1.0)
     m = run.nlp.layout.n_points // 16
     assert np.allclose(sol.time[::m], b)
     J = 0.5 * np.tanh(1.0)
