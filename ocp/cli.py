@@ -73,12 +73,33 @@ def _cmd_check(args) -> int:
         print(f"problem {spec.name} ({spec.file}): NLP built in {prun.nlp.build_time_s:.3f} s")
         print(prun.summary_text())
         return 0
-    nlp = transcribe(build_problem(spec))
+    problem = build_problem(spec)
+    nlp = transcribe(problem)
     print(f"problem {spec.name} ({spec.file}): {spec.mesh.scheme}, {spec.mesh.intervals} mesh intervals, "
           f"{spec.mode} dynamics; NLP built in {nlp.build_time_s:.3f} s")
     print(nlp.summary())
-    print("goals: " + ", ".join(f"{g.name} (weight {g.weight:g})" for g in build_problem(spec).goals))
+    print("goals: " + ", ".join(f"{g.name} ({g.mode}{f', weight {g.weight:g}' if g.mode == 'cost' else ''})"
+                                for g in problem.goals))
+    print(_components_text(problem.model))
     return 0
+
+
+def _components_text(model) -> str:
+    """The model's dynamics components (their variables) and the quantities that may be NLP
+    parameters, marking those the problem made parameters or design variables."""
+    lines = ["components:"]
+    for comp, d in zip(model.components, model.declarations):
+        counts = [f"{len(getattr(d, k))} {k}" for k in ("states", "controls", "algebraics") if getattr(d, k)]
+        lines.append(f"  {comp.name}: {', '.join(counts) or 'no variables'}")
+    chosen = {par.target: par for par in model.parameters}
+    targets = model.parameter_targets()
+    lines.append(f"parameter targets ({len(targets)}; parameters: {{name: {{target, value | bounds}}}}):")
+    for t in targets:
+        par = chosen.get(t)
+        mark = "" if par is None else (f"  <- design variable '{par.name}'" if par.optimized
+                                       else f"  <- NLP parameter '{par.name}'")
+        lines.append(f"  {t}{mark}")
+    return "\n".join(lines)
 
 
 def _guess(run, path: str):

@@ -113,3 +113,14 @@ def test_component_quantity_as_nlp_parameter(tmp_path):
     sol = run.solve(parameters={"k": 10.0})
     assert sol.success, sol.status
     np.testing.assert_allclose(sol.get("/q/x"), 0.1 * np.cos(np.sqrt(10.0) * sol.time), atol=1e-5)
+
+
+def test_check_lists_components_and_parameter_targets(tmp_path):
+    from ocp.cli import _components_text
+
+    data = yaml.safe_load(problem(tmp_path).read_text())
+    data["parameters"] = {"k": {"target": "spring/s1/stiffness", "value": 40.0}}
+    (tmp_path / "p.yaml").write_text(yaml.safe_dump(data))
+    text = _components_text(Run.build(load_problem_spec(tmp_path / "p.yaml"), print_level=0).problem.model)
+    assert "  skeleton: 2 states, 1 algebraics" in text and "  s1: no variables" in text
+    assert "spring/s1/stiffness  <- NLP parameter 'k'" in text and "body/mass/mass" in text
