@@ -44,7 +44,10 @@ constraints:
     ["/control/gastroc_l/excitation", "/control/gastroc_r/excitation"],
     ["/control/soleus_l/excitation", "/control/soleus_r/excitation"],
     ["/control/tib_ant_l/excitation", "/control/tib_ant_r/excitation"]]}
-solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1500}
+# derivatives: whole (CasADi's, expanded), as this problem was shipped with: per-point derivatives are the
+# same to rounding, but from this guess Ipopt then takes another path that had not converged after
+# 10 minutes (whole: 299 iterations, about 2 min; docs/performance.md)
+solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1500, derivatives: whole}
 phases:
   push_off:
     duration: [0.2, 0.8]   # s
