@@ -36,14 +36,17 @@ def solve_one(path: Path, overrides: dict) -> dict:
     t0 = time.perf_counter()
     spec = load_spec(path, overrides)
     if isinstance(spec, PhasedSpec):
-        from ocp.phased import PhasedRun
-
-        prun = PhasedRun.build(spec, print_level=0)
-        guess = prun.default_guess()
-        w0 = np.concatenate([r.initial_w(g) for r, g in zip(prun.runs, guess)])
-        fp = fingerprint(prun.nlp, w0, prun.nlp.p_default)
-        sol = prun.solve()
-        nlp, extra = prun.nlp, {}
+        try:
+            from ocp.run import Run
+            run = Run.build(spec, print_level=0)
+            w0 = run.initial_w(run.default_guess())
+        except (ImportError, AttributeError, TypeError):  # before issue 17: PhasedRun
+            from ocp.phased import PhasedRun
+            run = PhasedRun.build(spec, print_level=0)
+            w0 = np.concatenate([r.initial_w(g) for r, g in zip(run.runs, run.default_guess())])
+        fp = fingerprint(run.nlp, w0, run.nlp.p_default)
+        sol = run.solve()
+        nlp, extra = run.nlp, {}
     else:
         from ocp.run import Run, solve_continued
 

@@ -67,11 +67,11 @@ def _cmd_check(args) -> int:
 
     spec = load_spec(args.problem, _overrides(args.set))
     if isinstance(spec, PhasedSpec):
-        from .phased import PhasedRun
+        from .run import Run
 
-        prun = PhasedRun.build(spec, print_level=0)
-        print(f"problem {spec.name} ({spec.file}): NLP built in {prun.nlp.build_time_s:.3f} s")
-        print(prun.summary_text())
+        run = Run.build(spec, print_level=0)
+        print(f"problem {spec.name} ({spec.file}): NLP built in {run.nlp.build_time_s:.3f} s")
+        print(run.summary_text())
         return 0
     problem = build_problem(spec)
     nlp = transcribe(problem)
@@ -145,7 +145,7 @@ def _table_guess(run, path):
                       lay.algebraic_names, stack(lay.algebraic_names))
 
 
-def _phased_warm(prun, path: str):
+def _phased_warm(run, path: str):
     """The composite solver vectors of an earlier run of the same multi-phase problem."""
     from pathlib import Path
 
@@ -156,9 +156,9 @@ def _phased_warm(prun, path: str):
         raise InputError(f"--guess {path}", "a multi-phase problem takes --guess only from a run directory of the "
                                             "same problem (no solution.npz here)")
     w, lam_w, lam_g = _solver_vectors(npz)
-    if not _fits(prun.nlp, w, lam_g):
+    if not _fits(run.nlp, w, lam_g):
         raise InputError(f"--guess {path}", f"that run's NLP ({w.size} variables, {lam_g.size} constraints) is not "
-                                            f"this problem's ({prun.nlp.n_variables}, {prun.nlp.n_constraints})")
+                                            f"this problem's ({run.nlp.n_variables}, {run.nlp.n_constraints})")
     return SolverResult(w, lam_w, lam_g, 0.0, False, "", 0, 0.0)
 
 
@@ -175,24 +175,15 @@ def _fits(nlp, w, lam_g) -> bool:
     return w.shape == (nlp.n_variables,) and lam_g.shape == (nlp.n_constraints,)
 
 
-def _cmd_solve_phased(args, spec, t0) -> int:
-    import time
+def _solve_phased(args, spec, tmp):
+    """The solve of `sinew solve` for a multi-phase problem: from each phase's guess, or
+    warm-started from --guess (a run directory of the same problem)."""
+    from .run import Run
 
-    from .io.results import discard, new_run_dir, write_phased_run
-    from .phased import PhasedRun, phased_summary
-
-    tmp, final = new_run_dir(args.out, spec.name)
-    try:
-        prun = PhasedRun.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
-        warm = _phased_warm(prun, args.guess) if args.guess else None
-        print(f"solving {spec.name}: {prun.summary_text()}", flush=True)
-        sol = prun.solve(warm=warm)
-        info = phased_summary(prun, sol, time.perf_counter() - t0)
-        out = write_phased_run(tmp, final, prun, sol, info)
-    except BaseException:
-        discard(tmp)
-        raise
-    return _report(sol, info, out, f"phases end at {', '.join(f'{s.time[-1]:.4g}' for s in sol.phases)} s")
+    run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
+    warm = _phased_warm(run, args.guess) if args.guess else None
+    print(f"solving {spec.name}: {run.summary_text()}", flush=True)
+    return run, run.solve(warm=warm), {}
 
 
 def _solve_continued(args, spec, tmp):
@@ -234,11 +225,10 @@ def _cmd_solve(args) -> int:
 
     t0 = time.perf_counter()
     spec = load_spec(args.problem, _overrides(args.set))
-    if isinstance(spec, PhasedSpec):
-        return _cmd_solve_phased(args, spec, t0)
+    phased = isinstance(spec, PhasedSpec)
     tmp, final = new_run_dir(args.out, spec.name)
     try:
-        run, sol, report = _solve_continued(args, spec, tmp)
+        run, sol, report = (_solve_phased if phased else _solve_continued)(args, spec, tmp)
         info = {**summary(run, sol, time.perf_counter() - t0), **report}
         for entry in report.get("starts", []):
             print(f"  start '{entry['start']}': {entry['status']} after {entry['iterations']} iterations, objective "
@@ -247,7 +237,9 @@ def _cmd_solve(args) -> int:
     except BaseException:
         discard(tmp)
         raise
-    return _report(sol, info, out, f"final time {sol.time[-1]:.4g} s")
+    times = (f"phases end at {', '.join(f'{s.time[-1]:.4g}' for s in sol.phases)} s" if phased
+             else f"final time {sol.time[-1]:.4g} s")
+    return _report(sol, info, out, times)
 
 
 def _report(sol, info: dict, out, times: str) -> int:

@@ -3,17 +3,18 @@ from __future__ import annotations
 
 import shutil
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
 
-from . import guess as guesses
+from .nlp import NLP
+from .phased import Phase, compose, join
+from .problem.phases import PhasedSpec
 from .problem.problem import Problem, build_problem
 from .problem.spec import ProblemSpec, SolverSpec
-from .solver import Solver
+from .solver import Solver, SolverResult
 from .trajectory import Solution, Trajectory
-from .transcription import transcribe
 
 
 def ipopt_settings(s: SolverSpec, output_file: str | None = None, print_level: int | None = None) -> SolverSpec:
@@ -30,24 +31,52 @@ REFINE_MU_INIT = 1e-4
 
 @dataclass
 class Run:
-    """A built problem with its NLP and solver, ready to solve (possibly many times)."""
+    """A built problem, single- or multi-phase, with its NLP and solver, ready to solve (possibly
+    many times). A single-phase run has one :class:`~ocp.phased.Phase`, whose NLP is ``nlp``."""
 
-    problem: Problem
-    nlp: object
+    spec: ProblemSpec | PhasedSpec
+    phases: tuple[Phase, ...]
+    nlp: NLP
     solver: Solver
 
     @classmethod
-    def build(cls, spec: ProblemSpec, output_file: str | None = None, print_level: int | None = None,
+    def build(cls, spec: ProblemSpec | PhasedSpec, output_file: str | None = None, print_level: int | None = None,
               progress: bool = False) -> Run:
-        problem = build_problem(spec)
-        nlp = transcribe(problem)
-        return cls(problem, nlp, Solver(nlp, ipopt_settings(spec.solver, output_file, print_level), progress=progress))
+        if isinstance(spec, PhasedSpec):
+            phases, nlp = compose(spec)
+        else:
+            phases = (Phase.single(build_problem(spec)),)
+            nlp = phases[0].nlp
+        return cls(spec, phases, nlp, Solver(nlp, ipopt_settings(spec.solver, output_file, print_level),
+                                             progress=progress))
 
-    def default_guess(self, settings: dict | None = None) -> Trajectory:
-        """The problem's automatic guess, or the one `settings` (a ``guess:`` mapping) describes."""
-        settings = self.problem.spec.guess if settings is None else settings
-        return guesses.from_bounds(self.problem, self.nlp, linear=settings.get("type", "linear") == "linear",
-                                   settings=settings)
+    @classmethod
+    def of(cls, problem: Problem, nlp: NLP, settings: SolverSpec | None = None) -> Run:
+        """A single-phase run of an already transcribed problem (e.g. on a hand-made mesh)."""
+        return cls(problem.spec, (Phase.single(problem, nlp),), nlp, Solver(nlp, settings))
+
+    @property
+    def problem(self) -> Problem:
+        """The problem of a single-phase run (of a multi-phase run: its first phase's)."""
+        return self.phases[0].problem
+
+    @property
+    def phased(self) -> bool:
+        return len(self.phases) > 1
+
+    def summary_text(self) -> str:
+        if not self.phased:
+            return self.nlp.summary()
+        parts = [f"{ph.name}: {ph.nlp.summary()}" for ph in self.phases]
+        return (f"{len(self.phases)} phases, {self.nlp.n_variables} variables, {self.nlp.n_constraints} constraints "
+                f"({self.nlp.n_links} links)\n  " + "\n  ".join(parts))
+
+    def default_guess(self, settings: dict | None = None) -> Trajectory | list[Trajectory]:
+        """The problem's automatic guess, or the one `settings` (a ``guess:`` mapping) describes;
+        for a multi-phase run, each phase's own guess, in order."""
+        if self.phased:
+            return [ph.default_guess() for ph in self.phases]
+        return self.phases[0].default_guess(settings)
 
     def parameter_vector(self, values: dict[str, float] | None = None) -> np.ndarray:
         """NLP parameter values: the problem's, with `values` {name: value} overriding."""
@@ -58,12 +87,12 @@ class Run:
             p[self.nlp.p_names.index(name)] = value
         return p
 
-    def solve(self, guess: Trajectory | None = None, warm: Solution | None = None,
+    def solve(self, guess: Trajectory | list[Trajectory] | None = None, warm: Solution | None = None,
               parameters: dict[str, float] | None = None, mu_init: float | None = None) -> Solution:
-        """Solve from a guess trajectory (default: the problem's), or warm-start from a solution
-        of the same NLP (primal and dual). `parameters` sets NLP parameter values (no rebuild);
-        `mu_init` Ipopt's initial barrier parameter for a guess that is already an optimum
-        (:data:`REFINE_MU_INIT`)."""
+        """Solve from a guess trajectory (one per phase for a multi-phase run; default: the
+        problem's), or warm-start from a solution of the same NLP (primal and dual). `parameters`
+        sets NLP parameter values (no rebuild); `mu_init` Ipopt's initial barrier parameter for a
+        guess that is already an optimum (:data:`REFINE_MU_INIT`)."""
         p = self.parameter_vector(parameters)
         if warm is not None and warm.w is not None:
             result = self.solver.solve(warm.w, warm.lam_w, warm.lam_g, p=p)
@@ -72,33 +101,34 @@ class Run:
                                        mu_init=mu_init)
         return self.solution(result)
 
-    def initial_w(self, guess: Trajectory) -> np.ndarray:
-        """The scaled start vector: the guess trajectory on this NLP's grid, design parameters at
-        their guesses (or bound midpoints)."""
-        w0 = guesses.to_w(guess, self.nlp)
-        lay = self.nlp.layout
-        for k, name in enumerate(lay.design_names):
-            par = next(p for p in self.problem.model.parameters if p.name == name)
-            value = par.guess if par.guess is not None else 0.5 * (par.bounds[0] + par.bounds[1])
-            w0[lay.param_offset + k] = value / lay.scale[lay.param_offset + k]
-        return w0
+    def initial_w(self, guess: Trajectory | list[Trajectory]) -> np.ndarray:
+        """The scaled start vector: each phase's guess trajectory on its grid, design parameters
+        at their guesses (or bound midpoints)."""
+        guesses_ = guess if self.phased else [guess]
+        return np.concatenate([ph.initial_w(g) for ph, g in zip(self.phases, guesses_)])
 
-    def solution(self, result) -> Solution:
-        nlp, lay = self.nlp, self.nlp.layout
-        v = lay.unpack(result.w)
-        tf = v["tf"] if v["tf"] is not None else self.problem.spec.final_time[0]
-        U, Z = v["U"], v["Z"]
-        if lay.n_u_points < lay.n_points:  # Radau: repeat the first collocation point at t0
-            U, Z = np.hstack([U[:, :1], U]), np.hstack([Z[:, :1], Z])
-        terms = np.array(nlp.objective_terms(result.w, result.p)).ravel()
-        return Solution(time=np.asarray(nlp.time(tf)).ravel(), state_names=lay.state_names, states=v["X"],
-                        control_names=lay.control_names, controls=U, algebraic_names=lay.algebraic_names,
-                        algebraics=Z, success=result.success, status=result.status, iterations=result.iterations,
-                        objective=result.objective, objective_terms=dict(zip(nlp.goal_names, terms.tolist())),
-                        solve_time_s=result.solve_time_s, lam_w=result.lam_w, lam_g=result.lam_g, w=result.w,
-                        sealed=not result.success,
-                        parameters={**dict(zip(nlp.p_names, result.p.tolist())),
-                                    **{k: float(x) for k, x in v["design"].items()}})
+    def solution(self, result: SolverResult) -> Solution:
+        """The solution of a solver result. Multi-phase: the phases joined on absolute time (each
+        phase starts where the previous ended), with each phase's solution, with its own
+        objective terms, in ``phases``; the solver facts are the composite solve's."""
+        if not self.phased:
+            return self.phases[0].solution(result)
+        out, t_end = [], None
+        for ph in self.phases:
+            part = replace(result, w=result.w[ph.w], lam_w=result.lam_w[ph.w], lam_g=result.lam_g[ph.g])
+            sol = ph.solution(part)
+            if t_end is not None:
+                sol = sol.replace(time=sol.time - sol.time[0] + t_end)
+            t_end = float(sol.time[-1])
+            out.append(sol.replace(objective=float(sum(sol.objective_terms.values()))))
+        terms = {f"{ph.name}/{goal}": v for ph, sol in zip(self.phases, out)
+                 for goal, v in sol.objective_terms.items()}  # = nlp.goal_names, already evaluated per phase
+        joined = join(out)
+        return Solution(**{f.name: getattr(joined, f.name) for f in fields(Trajectory)}, success=result.success,
+                        status=result.status, iterations=result.iterations, objective=result.objective,
+                        objective_terms=terms, solve_time_s=result.solve_time_s, lam_w=result.lam_w,
+                        lam_g=result.lam_g, w=result.w, sealed=not result.success, parameters=out[0].parameters,
+                        phases=tuple(out))
 
 
 def solve_continued(spec: ProblemSpec, log_dir: str | Path | None = None, output_file: str | None = None,
@@ -194,16 +224,26 @@ def stage_summary(run: Run, sol: Solution) -> dict:
 
 
 def summary(run: Run, sol: Solution, wall_time_s: float) -> dict:
-    """summary.json content (SI units)."""
-    nlp, spec = run.nlp, run.problem.spec
-    return {"problem": spec.name, "status": "success" if sol.success else "failed", "ipopt_status": sol.status,
-            "iterations": sol.iterations, "objective": sol.objective, "objective_terms": sol.objective_terms,
-            "wall_time_s": wall_time_s, "nlp_build_time_s": nlp.build_time_s,
-            "solver_init_time_s": run.solver.init_time_s if run.solver is not None else 0.0,
-            "solve_time_s": sol.solve_time_s,
-            "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints,
-            "n_intervals": nlp.n_intervals, "scheme": nlp.scheme,
-            "final_time": float(sol.time[-1]), "metrics": _metrics(run, sol), **most_violated(nlp, sol)}
+    """summary.json content (SI units). A multi-phase run adds ``phases``: each phase's mesh,
+    objective terms, final time and task metrics, and its ``initial_time``."""
+    nlp = run.nlp
+    out = {"problem": run.spec.name, "status": "success" if sol.success else "failed", "ipopt_status": sol.status,
+           "iterations": sol.iterations, "objective": sol.objective, "objective_terms": sol.objective_terms,
+           "wall_time_s": wall_time_s, "nlp_build_time_s": nlp.build_time_s,
+           "solver_init_time_s": run.solver.init_time_s, "solve_time_s": sol.solve_time_s,
+           "n_variables": nlp.n_variables, "n_constraints": nlp.n_constraints}
+    if not run.phased:
+        return {**out, **_phase_facts(run.phases[0], sol), **most_violated(nlp, sol)}
+    phases = {ph.name: {"problem": ph.problem.name, "status": out["status"], "objective": s.objective,
+                        "objective_terms": s.objective_terms, "n_variables": ph.nlp.n_variables,
+                        "n_constraints": ph.nlp.n_constraints, **_phase_facts(ph, s), "initial_time": float(s.time[0])}
+              for ph, s in zip(run.phases, sol.phases)}
+    return {**out, "final_time": float(sol.time[-1]), **most_violated(nlp, sol), "phases": phases}
+
+
+def _phase_facts(phase: Phase, sol: Solution) -> dict:
+    return {"n_intervals": phase.nlp.n_intervals, "scheme": phase.nlp.scheme, "final_time": float(sol.time[-1]),
+            "metrics": _metrics(phase, sol)}
 
 
 #: how many of the most violated constraints summary.json (and the CLI) report for a failed solve
@@ -218,16 +258,16 @@ def most_violated(nlp, sol) -> dict:
     return {"most_violated": nlp.violations(sol.w, count=N_VIOLATIONS)}
 
 
-def _metrics(run: Run, sol: Solution) -> dict:
-    """Path surrogate errors (mm, as their names say) and the problem's task metrics (SI units;
+def _metrics(phase: Phase, sol: Solution) -> dict:
+    """Path surrogate errors (mm, as their names say) and the phase's task metrics (SI units;
     ocp/analysis/metrics.py), the latter only for a converged solution."""
     from .analysis.metrics import task_metrics
 
-    model, out = run.problem.model, {}
+    model, out = phase.problem.model, {}
     paths = getattr(model, "paths", None)
     if paths is not None and hasattr(paths, "rmse_length_mm"):
         out["path_surrogate_max_rmse_length_mm"] = max(paths.rmse_length_mm.values(), default=0.0)
         out["path_surrogate_max_rmse_moment_arm_mm"] = max(paths.rmse_moment_arm_mm.values(), default=0.0)
     if sol.success:
-        out.update(task_metrics(run, sol))
+        out.update(task_metrics(phase, sol))
     return out

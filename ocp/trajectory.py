@@ -74,6 +74,9 @@ class Solution(Trajectory):
     w: np.ndarray | None = None
     sealed: bool = False
     parameters: dict[str, float] = field(default_factory=dict)
+    #: a multi-phase solution: each phase's solution (on absolute time, its own objective terms);
+    #: this trajectory is the phases joined. Empty for a single phase.
+    phases: tuple[Solution, ...] = ()
 
     def __repr__(self) -> str:
         return (f"Solution(success={self.success}, status={self.status!r}, iterations={self.iterations}, "

@@ -62,11 +62,11 @@ def opensim_state_names(model_spec) -> dict[str, str]:
     return out
 
 
-def _write_trajectory(folder: Path, run, traj, name: str, **arrays) -> None:
+def _write_trajectory(folder: Path, phase, traj, name: str, **arrays) -> None:
     """solution.npz (with the solver vectors in ``arrays``) and solution.sto (OpenSim state
-    names for .osim models)."""
+    names for .osim models) of a trajectory of `phase`'s model."""
     traj.to_npz(folder / "solution.npz", **arrays)
-    model_spec = run.problem.model.skeleton.spec
+    model_spec = phase.problem.model.skeleton.spec
     osim = model_spec.source.lower().endswith(".osim")
     rename = opensim_state_names(model_spec) if osim else {}
     cols = {rename.get(n, n): traj.get(n) for n in (*traj.state_names, *traj.control_names)}
@@ -81,38 +81,26 @@ def _write_meta(tmp: Path, spec, summary: dict) -> None:
 
 
 def write_run(tmp: Path, final: Path, run, sol, summary: dict, figures: bool = True) -> Path:
-    """Fill the temporary folder and rename it into place (atomic on one filesystem)."""
-    sol_values = sol.unseal() if sol.sealed else sol
-    _write_trajectory(tmp, run, sol_values, run.problem.spec.name, w=sol.w, lam_w=sol.lam_w, lam_g=sol.lam_g,
+    """Fill the temporary folder and rename it into place (atomic on one filesystem). A
+    multi-phase run writes the joined trajectory (solution.npz with the composite solver
+    vectors, solution.sto, figures/ of the whole motion drawn with the first phase's model) and
+    one folder per phase, ``phases/<name>/`` (solution.npz, solution.sto)."""
+    values = sol.unseal() if sol.sealed else sol
+    first = run.phases[0]
+    _write_trajectory(tmp, first, values, run.spec.name, w=sol.w, lam_w=sol.lam_w, lam_g=sol.lam_g,
                       success=np.array(sol.success))
-    _write_meta(tmp, run.problem.spec, summary)
-    if figures:
-        from ..analysis.figures import write_model_figures
-        from ..analysis.plots import write_figures
-        write_figures(sol_values, tmp / "figures")
-        write_model_figures(run, sol_values, tmp / "figures")
-    return _move_into_place(tmp, final)
-
-
-def write_phased_run(tmp: Path, final: Path, prun, sol, summary: dict, figures: bool = True) -> Path:
-    """A multi-phase run: the joined trajectory (solution.npz with the composite solver vectors,
-    solution.sto, figures/ of the whole motion drawn with the first phase's model) and one
-    folder per phase, ``phases/<name>/`` (solution.npz, solution.sto)."""
-    joined = sol.joined()
-    first = prun.runs[0]
-    _write_trajectory(tmp, first, joined, prun.spec.name, w=sol.w, lam_w=sol.lam_w, lam_g=sol.lam_g,
-                      success=np.array(sol.success))
-    _write_meta(tmp, prun.spec, summary)
-    for name, run, s in zip(prun.spec.phase_names, prun.runs, sol.phases):
-        folder = tmp / "phases" / name
+    _write_meta(tmp, run.spec, summary)
+    for ph, s in zip(run.phases if sol.phases else (), sol.phases):
+        folder = tmp / "phases" / ph.name
         folder.mkdir(parents=True)
-        _write_trajectory(folder, run, s.unseal() if s.sealed else s, f"{prun.spec.name}.{name}")
+        _write_trajectory(folder, ph, s.unseal() if s.sealed else s, f"{run.spec.name}.{ph.name}")
     if figures:
         from ..analysis.figures import write_model_figures
         from ..analysis.plots import write_figures
-        write_figures(joined, tmp / "figures")
-        if joined.state_names == first.nlp.layout.state_names and joined.control_names == first.nlp.layout.control_names:
-            write_model_figures(first, joined, tmp / "figures", title=prun.spec.name)
+        write_figures(values, tmp / "figures")
+        lay = first.nlp.layout
+        if values.state_names == lay.state_names and values.control_names == lay.control_names:
+            write_model_figures(first, values, tmp / "figures", title=run.spec.name)
     return _move_into_place(tmp, final)
 
 

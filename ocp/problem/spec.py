@@ -320,7 +320,7 @@ def load_problem_spec(path: str | Path, overrides: Mapping[str, Any] | None = No
     data = read_problem_data(path, overrides)
     if "phases" in data:
         raise InputError(f"{path}: phases", "a multi-phase problem: load it with ocp.problem.phases.load_spec "
-                                            "and solve it with ocp.phased.PhasedRun (the CLI does both)")
+                                            "and solve it with ocp.run.Run (the CLI does both)")
     return parse_problem(data, str(path))
 
 

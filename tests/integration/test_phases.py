@@ -13,7 +13,6 @@ import pytest
 import yaml
 
 from ocp.errors import InputError
-from ocp.phased import PhasedRun
 from ocp.problem.phases import PhasedSpec, load_spec
 from ocp.run import Run
 
@@ -49,16 +48,15 @@ def test_two_fixed_phases_equal_the_single_phase_solution(tmp_path, scheme):
     single = Run.build(load_spec(write(tmp_path, effort_problem(False, scheme), "one.yaml")), print_level=0).solve()
     spec = load_spec(write(tmp_path, effort_problem(True, scheme)))
     assert isinstance(spec, PhasedSpec) and spec.phase_names == ("first", "second")
-    prun = PhasedRun.build(spec, print_level=0)
-    sol = prun.solve()
+    run = Run.build(spec, print_level=0)
+    sol = run.solve()
     assert sol.success and single.success
     assert sol.objective == pytest.approx(single.objective, rel=1e-3)
     assert sol.objective <= single.objective * (1 + 1e-9)  # a relaxation of the single-phase NLP
     assert set(sol.objective_terms) == {"first/effort", "second/effort"}
     assert sum(sol.objective_terms.values()) == pytest.approx(sol.objective, rel=1e-12)
-    joined = sol.joined()
-    assert np.allclose(joined.time, single.time, atol=1e-12)
-    assert np.allclose(joined.get("/q/x"), single.get("/q/x"), atol=1e-3)
+    assert np.allclose(sol.time, single.time, atol=1e-12)  # the solution is the phases joined
+    assert np.allclose(sol.get("/q/x"), single.get("/q/x"), atol=1e-3)
     assert sol.phases[1].time[0] == pytest.approx(0.5)
     if scheme == "hermite_simpson":
         assert sol.objective == pytest.approx(0.12, rel=1e-8) and single.objective == pytest.approx(0.12, rel=1e-8)
@@ -75,8 +73,8 @@ def test_free_durations_switch_exactly_at_the_phase_boundary(tmp_path):
                                                                         "/qdot/x": {"initial": 0.0}}},
                        "brake": {"duration": [0.05, 2.0], "variables": {"/q/x": {"final": 1.0},
                                                                          "/qdot/x": {"final": 0.0}}}}}
-    prun = PhasedRun.build(load_spec(write(tmp_path, data)), print_level=0)
-    sol = prun.solve()
+    run = Run.build(load_spec(write(tmp_path, data)), print_level=0)
+    sol = run.solve()
     assert sol.success
     t_switch = 1.0 / np.sqrt(10.0)
     assert sol.phases[0].time[-1] == pytest.approx(t_switch, rel=1e-6)
@@ -94,9 +92,9 @@ def test_continuity_exclude_unlinks_a_state(tmp_path):
     differ across the boundary. (At t = 0.5 s it would not: u* = λ_v = 0 there.)"""
     data = effort_problem(True)
     data["phases"]["first"]["duration"], data["phases"]["second"]["duration"] = 0.25, 0.75
-    linked = PhasedRun.build(load_spec(write(tmp_path, data)), print_level=0).solve()
-    free = PhasedRun.build(load_spec(write(tmp_path, {**data, "continuity": {"exclude": ["/qdot/x"]}}, "free.yaml")),
-                           print_level=0).solve()
+    linked = Run.build(load_spec(write(tmp_path, data)), print_level=0).solve()
+    free = Run.build(load_spec(write(tmp_path, {**data, "continuity": {"exclude": ["/qdot/x"]}}, "free.yaml")),
+                     print_level=0).solve()
     assert linked.success and free.success
     assert linked.objective == pytest.approx(0.12, rel=1e-8)
     assert free.objective < 0.9 * linked.objective
@@ -127,7 +125,7 @@ def test_bad_phased_input(tmp_path, changes, key, message):
     data.update(changes)
     path = write(tmp_path, data)
     with pytest.raises(InputError, match=re.escape(message)) as info:
-        PhasedRun.build(load_spec(path), print_level=0)
+        Run.build(load_spec(path), print_level=0)
     assert str(path) in str(info.value) and key in str(info.value)
 
 

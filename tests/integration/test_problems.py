@@ -11,10 +11,10 @@ import pytest
 import yaml
 
 from ocp.errors import InputError
-from ocp.phased import PhasedRun
 from ocp.problem.phases import PhasedSpec, load_spec
 from ocp.problem.problem import build_problem
 from ocp.problem.spec import load_problem_spec
+from ocp.run import Run
 from ocp.transcription import transcribe
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -29,7 +29,7 @@ def test_problem_loads_and_builds(path):
         assert f"# {word}" in text
     spec = load_spec(path)
     if isinstance(spec, PhasedSpec):
-        nlp = PhasedRun.build(spec, print_level=0).nlp
+        nlp = Run.build(spec, print_level=0).nlp
     else:
         nlp = transcribe(build_problem(spec))
     assert nlp.n_variables > 0 and nlp.n_constraints > 0

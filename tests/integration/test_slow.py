@@ -90,16 +90,15 @@ def test_two_phase_squat_jump_reaches_the_ballistic_apex():
     (Before the static start: 262 iterations, 0.147 m. With two BLAS threads the same solve
     reached another local optimum, 0.203 m, and the height bound was 0.15 m; docs/jump.md.)"""
     from ocp.analysis.metrics import output_along
-    from ocp.phased import PhasedRun
     from ocp.problem.phases import load_spec
 
     spec = load_spec(ROOT / "problems/jump/squat_jump_flight_2d.yaml",
                      {"phases.push_off.mesh.intervals": 15, "phases.flight.mesh.intervals": 5})
-    prun = PhasedRun.build(spec, print_level=0)
-    sol = prun.solve()
+    run = Run.build(spec, print_level=0)
+    sol = run.solve()
     assert sol.success, sol.status
     push, flight = sol.phases
-    (run_push, run_flight) = prun.runs
+    (run_push, run_flight) = run.phases
     predicted = output_along(run_push, push, "com_apex_height")[0, -1]
     reached = output_along(run_flight, flight, "com_position")[1, -1]
     assert reached == pytest.approx(predicted, abs=1e-3)

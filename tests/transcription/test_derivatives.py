@@ -99,7 +99,6 @@ def test_per_point_solve_matches_the_whole_nlp_solve(tmp_path):
 def test_auto_derivatives_are_per_point_also_for_phased_problems():
     """``solver.derivatives`` defaults to auto: per_point, for a phased problem too (its NLP
     joins the phases' expressions on slices of one decision vector, keeping their grid calls)."""
-    from ocp.phased import PhasedRun
     from ocp.problem.phases import load_spec
 
     spec = load_problem_spec(SWING, {"mesh.intervals": 4})
@@ -107,19 +106,18 @@ def test_auto_derivatives_are_per_point_also_for_phased_problems():
     assert Run.build(spec, print_level=0).solver.settings.derivatives == "per_point"
     assert Run.build(load_problem_spec(SWING, {"mesh.intervals": 4, "solver.derivatives": "whole"}),
                      print_level=0).solver.settings.derivatives == "whole"
-    phased = load_spec(ROOT / "problems/jump/squat_jump_flight_2d.yaml")
-    assert PhasedRun.build(phased, print_level=0).solver.settings.derivatives == "per_point"
+    phased = load_spec(ROOT / "problems/jump/squat_jump_flight_2d.yaml", {"solver.derivatives": "auto"})
+    assert Run.build(phased, print_level=0).solver.settings.derivatives == "per_point"
 
 
 def test_per_point_derivatives_of_a_phased_problem_equal_casadi_whole_nlp():
     """The two-phase squat jump (push-off with contact, flight without; continuity links) on 3
     intervals per phase: one grid per phase, each phase's calls on its own slice of w."""
-    from ocp.phased import PhasedRun
     from ocp.problem.phases import load_spec
 
     spec = load_spec(ROOT / "problems/jump/squat_jump_flight_2d.yaml",
                      {"phases.push_off.mesh.intervals": 3, "phases.flight.mesh.intervals": 3})
-    nlp = PhasedRun.build(spec, print_level=0).nlp
+    nlp = Run.build(spec, print_level=0).nlp
     assert len({id(c.grid) for c in nlp.grid_calls}) == 2
     errors = compare(nlp)
     assert max(errors.values()) < 1e-12, errors

@@ -9,7 +9,7 @@ from odes import ODEModel, effort_goal, make_problem
 
 from ocp.guess import from_bounds, to_w
 from ocp.run import Run
-from ocp.solver import IpoptSettings, Solver
+from ocp.solver import IpoptSettings
 from ocp.transcription import Transcription, make_scheme
 
 SCHEMES = [("trapezoidal", 3), ("hermite_simpson", 3), ("radau", 1), ("radau", 2), ("radau", 3), ("radau", 5)]
@@ -25,8 +25,7 @@ def msd(m=2.0, k=30.0, c=1.5):
 def _solve(problem, settings=None, boundaries=None):
     nlp = Transcription(problem, make_scheme(problem.spec.mesh.scheme, problem.spec.mesh.degree),
                         problem.spec.mesh.intervals, boundaries=boundaries).build()
-    run = Run(problem, nlp, Solver(nlp, settings or IpoptSettings(tolerance=1e-10, constraint_tolerance=1e-10,
-                                                                 print_level=0)))
+    run = Run.of(problem, nlp, settings or IpoptSettings(tolerance=1e-10, constraint_tolerance=1e-10, print_level=0))
     return run, run.solve()
 
 
