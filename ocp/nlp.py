@@ -18,7 +18,7 @@ file/key it comes from (``g_labels``).
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -115,6 +115,10 @@ class NLP:
     objective_terms: ca.Function  # (w, p) -> weighted goal values
     goal_names: tuple[str, ...]
     build_time_s: float = 0.0
+    #: named slices of g: ``dynamics defects``, ``dynamics residuals``, each component constraint
+    #: by label (e.g. ``loop pedal acceleration closure``), ``constraints.<name>``, ``goals.<name>``
+    #: (constraint-mode goals); multi-phase: ``<phase>/<block>`` and ``links``
+    g_blocks: dict[str, slice] = field(default_factory=dict)
     #: the mesh: scheme name, number of intervals, quadrature weights and normalized grid times
     #: (a multi-phase NLP has one per phase, in its phases' NLPs)
     scheme: str = ""

@@ -113,6 +113,9 @@ def compose(spec) -> tuple[tuple[Phase, ...], NLP]:
               lbg=np.concatenate([*(n.lbg for n in nlps), np.zeros(len(links))]),
               ubg=np.concatenate([*(n.ubg for n in nlps), np.zeros(len(links))]),
               layout=None, g_labels=tuple(lab for n in nlps for lab in n.g_labels) + tuple(labels),
+              g_blocks={**{f"{name}/{block}": slice(int(off) + sl.start, int(off) + sl.stop)
+                           for name, n, off in zip(spec.phase_names, nlps, g_off) for block, sl in n.g_blocks.items()},
+                        "links": slice(int(g_off[-1]), int(g_off[-1]) + len(links))},
               time=None, objective_terms=ca.Function("objective_terms", [w, p], [ca.vertcat(*terms)]),
               goal_names=tuple(f"{ph}/{gn}" for ph, n in zip(spec.phase_names, nlps) for gn in n.goal_names),
               build_time_s=time.perf_counter() - t_start, grid_calls=tuple(calls), threads=nlps[0].threads,

@@ -137,11 +137,15 @@ class Transcription:
 
         g, lbg, ubg, labels = [], [], [], []
 
-        def add(expr, lo, hi, label):
+        blocks: dict[str, slice] = {}  # named slices of g
+
+        def add(expr, lo, hi, label, block):
             expr = ca.vec(expr)
             n = expr.numel()
             if n == 0:
                 return
+            start = len(labels)
+            blocks[block] = slice(blocks[block].start if block in blocks else start, start + n)
             g.append(expr)
             lbg.append(np.broadcast_to(lo, (n,)).astype(float))
             ubg.append(np.broadcast_to(hi, (n,)).astype(float))
@@ -175,27 +179,32 @@ class Transcription:
         defects = ca.vertcat(*D)  # rows: (defect i, state) ; columns: intervals
         file = spec.file
         add(defects, 0.0, 0.0, lambda r, nx=nx, m=m: f"{file}: dynamics defect {r % (nx * m) // nx} of "
-                                                      f"'{model.state_names[r % nx]}' @ interval {r // (nx * m)}")
+                                                      f"'{model.state_names[r % nx]}' @ interval {r // (nx * m)}",
+            "dynamics defects")
         first = 0 if sch.initial_point_controls else 1
         if model.residual.numel_out(0):
             R = on_grid(model.residual)[:, first:]
             nr = R.shape[0]
             rn = getattr(model, "residual_names", None) or [f"dynamics residual {i}" for i in range(nr)]
-            add(R, 0.0, 0.0, lambda r, nr=nr, rn=rn: f"{file}: {rn[r % nr]} @ point {r // nr + first}")
+            add(R, 0.0, 0.0, lambda r, nr=nr, rn=rn: f"{file}: {rn[r % nr]} @ point {r // nr + first}",
+                "dynamics residuals")
         for c in getattr(model, "path_constraints", ()):
             V = on_grid(c.fn)[:, first:]
             nv = V.shape[0]
-            add(V, c.lower, c.upper, lambda r, c=c, nv=nv: f"{file}: {c.label} @ point {r // nv + first}")
+            add(V, c.lower, c.upper, lambda r, c=c, nv=nv: f"{file}: {c.label} @ point {r // nv + first}", c.label)
         for c in getattr(model, "initial_constraints", ()):
-            add(c.fn(X[:, 0], Z[:, 0], U[:, 0], P), c.lower, c.upper, lambda r, c=c: f"{file}: {c.label} @ point 0")
+            add(c.fn(X[:, 0], Z[:, 0], U[:, 0], P), c.lower, c.upper, lambda r, c=c: f"{file}: {c.label} @ point 0",
+                c.label)
         for c in pb.constraints:
             if c.at == "path":
                 V = on_grid(c.output)[:, first:]
                 nv = V.shape[0]
-                add(V, c.bounds[0], c.bounds[1], lambda r, c=c, nv=nv: f"{c.where} @ point {r // nv + first}")
+                add(V, c.bounds[0], c.bounds[1], lambda r, c=c, nv=nv: f"{c.where} @ point {r // nv + first}",
+                    f"constraints.{c.name}")
             else:
                 k = 0 if c.at == "initial" else npts - 1
-                add(c.output(X[:, k], Z[:, k], U[:, k], P), c.bounds[0], c.bounds[1], lambda r, c=c: f"{c.where}")
+                add(c.output(X[:, k], Z[:, k], U[:, k], P), c.bounds[0], c.bounds[1], lambda r, c=c: f"{c.where}",
+                    f"constraints.{c.name}")
 
         # goals
         quad = ca.DM(self.quadrature_weights())
@@ -220,7 +229,7 @@ class Transcription:
             if goal.divide_by is not None:
                 value = value / goal.divide_by(at_point(0), at_point(npts - 1), t0, tf)
             if goal.mode == "constraint":
-                add(value, goal.bounds[0], goal.bounds[1], lambda r, goal=goal: goal.where)
+                add(value, goal.bounds[0], goal.bounds[1], lambda r, goal=goal: goal.where, f"goals.{goal.name}")
             else:
                 terms.append((goal.name, goal.weight * value))
         f = ca.sum1(ca.vertcat(*[t for _, t in terms])) if terms else ca.MX(0)
@@ -231,7 +240,7 @@ class Transcription:
         return NLP(w=w, p=p_nlp, p_names=tuple(params[i].name for i in fixed),
                    p_default=np.array([params[i].value for i in fixed], dtype=float), f=f, g=ca.vertcat(*g) if g else ca.MX(0, 1), lbw=lb, ubw=ub,
                    lbg=np.concatenate(lbg) if lbg else np.zeros(0), ubg=np.concatenate(ubg) if ubg else np.zeros(0),
-                   layout=layout, g_labels=tuple(labels), time=times, objective_terms=obj_terms,
+                   layout=layout, g_labels=tuple(labels), g_blocks=blocks, time=times, objective_terms=obj_terms,
                    goal_names=tuple(n for n, _ in terms), build_time_s=time.perf_counter() - t_start,
                    scheme=sch.name, n_intervals=N, quadrature=self.quadrature_weights(),
                    fractions=self.grid_fractions(), grid_calls=tuple(grid_calls), threads=self.n_threads)

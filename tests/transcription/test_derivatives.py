@@ -121,3 +121,20 @@ def test_per_point_derivatives_of_a_phased_problem_equal_casadi_whole_nlp():
     assert len({id(c.grid) for c in nlp.grid_calls}) == 2
     errors = compare(nlp)
     assert max(errors.values()) < 1e-12, errors
+
+
+def test_nlp_names_its_constraint_blocks():
+    """NLP.g_blocks: named slices of g that tile it, each labelled row inside its block."""
+    from ocp.problem.phases import load_spec
+
+    for spec in (load_problem_spec(SWING, {"mesh.intervals": 4}),
+                 load_spec(ROOT / "problems/jump/squat_jump_flight_2d.yaml",
+                           {"phases.push_off.mesh.intervals": 3, "phases.flight.mesh.intervals": 3})):
+        nlp = Run.build(spec, print_level=0).nlp
+        spans = sorted((s.start, s.stop) for s in nlp.g_blocks.values() if s.stop > s.start)
+        assert spans[0][0] == 0 and spans[-1][1] == nlp.n_constraints
+        assert all(a[1] == b[0] for a, b in zip(spans, spans[1:]))
+        for name, s in nlp.g_blocks.items():
+            if "defects" in name:
+                assert all("dynamics defect" in nlp.g_labels[i] for i in range(s.start, s.stop))
+    assert "links" in nlp.g_blocks and "push_off/dynamics residuals" in nlp.g_blocks
