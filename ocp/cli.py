@@ -91,14 +91,18 @@ def _components_text(model) -> str:
     for comp, d in zip(model.components, model.declarations):
         counts = [f"{len(getattr(d, k))} {k}" for k in ("states", "controls", "algebraics") if getattr(d, k)]
         lines.append(f"  {comp.name}: {', '.join(counts) or 'no variables'}")
-    chosen = {par.target: par for par in model.parameters}
     targets = model.parameter_targets()
     lines.append(f"parameter targets ({len(targets)}; parameters: {{name: {{target, value | bounds}}}}):")
+    groups: dict[tuple[str, str], list[str]] = {}  # kind/<name>/quantity -> names, in order
     for t in targets:
-        par = chosen.get(t)
-        mark = "" if par is None else (f"  <- design variable '{par.name}'" if par.optimized
-                                       else f"  <- NLP parameter '{par.name}'")
-        lines.append(f"  {t}{mark}")
+        kind, _, rest = t.partition("/")
+        name, _, quantity = rest.rpartition("/")
+        groups.setdefault((kind, quantity), []).append(name)
+    for (kind, quantity), names in groups.items():
+        lines.append(f"  {kind}/{names[0]}/{quantity}" if len(names) == 1 else
+                     f"  {kind}/<name>/{quantity} for {len(names)} names: {', '.join(names)}")
+    for par in model.parameters:
+        lines.append(f"  {par.target}  <- {'design variable' if par.optimized else 'NLP parameter'} '{par.name}'")
     return "\n".join(lines)
 
 

@@ -5,6 +5,10 @@ States ``/muscle/<m>/activation`` and, with an elastic tendon, ``/muscle/<m>/ten
 ``/control/<m>/tendon_force_derivative`` (1/s). Generalized forces ``R(q)ᵀ F_T`` with the
 moment arms ``R = −∂l/∂q`` of the path lengths ``l(q)`` (exact paths or the polynomial
 surrogate). The implicit tendon adds the fibre–tendon equilibrium as a residual.
+
+Muscle properties ``muscle/<m>/<property>`` (:data:`ocp.model.muscles.SYMBOLIC_PROPERTIES`,
+SI units, e.g. ``muscle/soleus_r/tendon_slack_length``) may be NLP parameters or design
+variables: the muscle equations then take them as symbols (exact derivatives, no rebuild).
 """
 from __future__ import annotations
 
@@ -13,7 +17,7 @@ import re
 import casadi as ca
 
 from ..errors import InputError
-from ..model.muscles import OUTPUT_NAMES
+from ..model.muscles import OUTPUT_NAMES, SYMBOLIC_PROPERTIES
 from .component import Base, Declaration, Equations, Outputs, System, Variable
 
 #: default bounds of muscle variables: activation and excitation (-), normalized tendon force
@@ -57,16 +61,62 @@ class Muscles(Base):
         states = block("muscle", "activation") + (block("muscle", "tendon_force") if self.tendon != "rigid" else ())
         controls = block("control", "excitation") + (
             block("control", "tendon_force_derivative") if self.tendon == "implicit" else ())
-        return Declaration(states=states, controls=controls)
+        params = self.muscles.params
+        targets = {f"muscle/{m}/{prop}": float(getattr(params, prop)[i])
+                   for prop in SYMBOLIC_PROPERTIES for i, m in enumerate(self.names)}
+        return Declaration(states=states, controls=controls, parameter_targets=targets)
+
+    def _symbolic_properties(self, s: System) -> dict:
+        """{property: SX column} for the properties of which the problem made any muscle's an
+        NLP parameter (the others' entries stay numbers)."""
+        cols = {}
+        for prop in SYMBOLIC_PROPERTIES:
+            idx = [(i, s.parameter_index(f"muscle/{m}/{prop}")) for i, m in enumerate(self.names)]
+            if any(k is not None for _, k in idx):
+                col = ca.SX(ca.DM(getattr(self.muscles.params, prop).reshape(-1, 1)))
+                for i, k in idx:
+                    if k is not None:
+                        col[i] = s.p[k]
+                cols[prop] = col
+        return cols
 
     def forces(self, s: System) -> None:
         """Tendon forces from the muscle states and controls; their generalized forces."""
-        M, mset, tendon = len(self.names), self.muscles, self.tendon
+        M = len(self.names)
         x, u = s.own(self, "states"), s.own(self, "controls")
         act, exc = x[:M], u[:M]
         length = self.paths.lengths(s.q)
         arms = self.paths.moment_arms(s.q)
         speed = -ca.mtimes(arms, s.v)  # dl/dt = (∂l/∂q) v = -R v
+        symbolic = self._symbolic_properties(s)
+        self.max_isometric_force = symbolic.get("max_isometric_force", ca.DM(self.muscles.params.max_isometric_force))
+        if symbolic:
+            values, xdot, residual = self._symbolic_forces(symbolic, act, exc, length, speed, x, u)
+        else:
+            values, xdot, residual = self._numeric_forces(act, exc, length, speed, x, u)
+        self.values = {"activation": act, "excitation": exc, "length": length, "speed": speed, "moment_arms": arms,
+                       "tendon_force": values["tendon_force"], "values": values, "xdot": xdot, "residual": residual}
+        s.tau = s.tau + ca.mtimes(arms.T, values["tendon_force"])
+
+    def _symbolic_forces(self, symbolic, act, exc, length, speed, x, u):
+        """Tendon forces, state derivatives and residuals with symbolic muscle properties."""
+        from ..model.muscles import MuscleSet
+
+        M, tendon = len(self.names), self.tendon
+        mset = MuscleSet(self.muscles.params, symbolic=symbolic)
+        ft = x[M:2 * M] if tendon != "rigid" else None
+        dft = u[M:2 * M] if tendon == "implicit" else None
+        values = mset.muscle_expressions(tendon, act, length, speed, ft, dft)
+        xdot = [mset.activation_rate_expression(exc, act)]
+        if tendon == "implicit":
+            xdot.append(dft)
+        elif tendon == "explicit":
+            xdot.append(values["norm_tendon_force_derivative"])
+        return values, xdot, [values["equilibrium_residual"]] if tendon == "implicit" else []
+
+    def _numeric_forces(self, act, exc, length, speed, x, u):
+        """Tendon forces, state derivatives and residuals through the MuscleSet's Functions."""
+        M, mset, tendon = len(self.names), self.muscles, self.tendon
         xdot, residual = [mset.activation_rate(exc, act)], []
         if tendon == "rigid":
             outs = mset.rigid_force(act, length, speed)
@@ -79,10 +129,7 @@ class Muscles(Base):
             ft = x[M:2 * M]
             outs = mset.explicit_outputs(act, length, speed, ft)
             xdot.append(mset.explicit_tendon_force_derivative(act, length, speed, ft))
-        values = dict(zip(OUTPUT_NAMES, outs))
-        self.values = {"activation": act, "excitation": exc, "length": length, "speed": speed, "moment_arms": arms,
-                       "tendon_force": values["tendon_force"], "values": values, "xdot": xdot, "residual": residual}
-        s.tau = s.tau + ca.mtimes(arms.T, values["tendon_force"])
+        return dict(zip(OUTPUT_NAMES, outs)), xdot, residual
 
     def equations(self, s: System) -> Equations:
         names = [f"fibre-tendon equilibrium of '{m}'" for m in self.names]
@@ -94,7 +141,7 @@ class Muscles(Base):
             "muscle_forces": lambda: mu["tendon_force"], "muscle_activations": lambda: mu["activation"],
             "muscle_excitations": lambda: mu["excitation"], "muscle_tendon_lengths": lambda: mu["length"],
             "muscle_tendon_speeds": lambda: mu["speed"],
-            "muscle_norm_forces": lambda: mu["tendon_force"] / ca.DM(self.muscles.params.max_isometric_force)}
+            "muscle_norm_forces": lambda: mu["tendon_force"] / self.max_isometric_force}
         for i, m in enumerate(self.names):
             for k in mu["values"]:
                 out[f"muscle/{m}/{k}"] = lambda i=i, k=k: mu["values"][k][i]

@@ -335,6 +335,13 @@ def _col(x: np.ndarray) -> ca.DM:
     return ca.DM(np.asarray(x, dtype=float).reshape(-1, 1))
 
 
+#: properties that may be symbolic (e.g. NLP parameters; MuscleSet's ``symbolic``), SI units
+SYMBOLIC_PROPERTIES = ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length",
+                       "pennation_angle_at_optimal", "max_contraction_velocity", "tendon_strain_at_one_norm_force",
+                       "passive_fiber_strain_at_one_norm_force", "active_force_width_scale", "fiber_damping",
+                       "activation_time_constant", "deactivation_time_constant")
+
+
 class MuscleSet:
     """CasADi Functions of a set of muscles, built once (from SX) and cached.
 
@@ -365,10 +372,24 @@ class MuscleSet:
         The muscles.
     """
 
-    def __init__(self, params: MuscleParameters):
+    def __init__(self, params: MuscleParameters, symbolic: Mapping[str, ca.SX] | None = None):
         if not isinstance(params, MuscleParameters):
             raise TypeError(f"MuscleSet expects MuscleParameters, got {type(params).__name__}")
+        unknown = sorted(set(symbolic or {}) - set(SYMBOLIC_PROPERTIES))
+        if unknown:
+            raise ValueError(f"properties {unknown} cannot be symbolic; those that can: {', '.join(SYMBOLIC_PROPERTIES)}")
         self.params = params
+        #: properties given as SX columns (n_muscles × 1) instead of numbers, e.g. NLP parameters;
+        #: the expression methods use them (the cached Functions need numeric properties)
+        self.symbolic = dict(symbolic or {})
+
+    def _prop(self, name: str):
+        """A property as a column: its symbolic value if given, else the numbers."""
+        if name in self.symbolic:
+            return self.symbolic[name]
+        if name == "fiber_width" and {"optimal_fiber_length", "pennation_angle_at_optimal"} & set(self.symbolic):
+            return self._prop("optimal_fiber_length") * ca.sin(self._prop("pennation_angle_at_optimal"))
+        return _col(getattr(self.params, name))
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -393,8 +414,8 @@ class MuscleSet:
         """
         p = self.params
         tau_a, tau_d, b = (
-            _col(p.activation_time_constant),
-            _col(p.deactivation_time_constant),
+            self._prop("activation_time_constant"),
+            self._prop("deactivation_time_constant"),
             _col(p.activation_dynamics_smoothing),
         )
         z = 0.5 + 1.5 * activation
@@ -418,16 +439,16 @@ class MuscleSet:
         mode = TendonMode(mode)
         p = self.params
         F0, l_opt, l_s = (
-            _col(p.max_isometric_force),
-            _col(p.optimal_fiber_length),
-            _col(p.tendon_slack_length),
+            self._prop("max_isometric_force"),
+            self._prop("optimal_fiber_length"),
+            self._prop("tendon_slack_length"),
         )
-        w = _col(p.fiber_width)
-        v_max = _col(p.max_contraction_velocity) * l_opt  # m/s
-        e_T = _col(p.tendon_strain_at_one_norm_force)
-        e0 = _col(p.passive_fiber_strain_at_one_norm_force)
-        width = _col(p.active_force_width_scale)
-        beta = _col(p.fiber_damping)
+        w = self._prop("fiber_width")
+        v_max = self._prop("max_contraction_velocity") * l_opt  # m/s
+        e_T = self._prop("tendon_strain_at_one_norm_force")
+        e0 = self._prop("passive_fiber_strain_at_one_norm_force")
+        width = self._prop("active_force_width_scale")
+        beta = self._prop("fiber_damping")
         passive_on = _col(~p.ignore_passive_fiber_force)
         a, l_MT, v_MT = activation, muscle_tendon_length, muscle_tendon_velocity
         zero = 0 * l_MT
