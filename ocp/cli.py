@@ -72,6 +72,8 @@ def _cmd_check(args) -> int:
         run = Run.build(spec, print_level=0)
         print(f"problem {spec.name} ({spec.file}): NLP built in {run.nlp.build_time_s:.3f} s")
         print(run.summary_text())
+        for ph in run.phases:
+            print(f"phase {ph.name}: " + _components_text(ph.problem.model))
         return 0
     problem = build_problem(spec)
     nlp = transcribe(problem)
