@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..yamlio import Reader, describe, read_yaml, unknown_name
+from .load_muscles import read_muscles, read_wrap_objects
 from .spec import (
     JOINT_COORDINATE_COUNT,
     JOINT_MOTIONS,
@@ -63,8 +64,8 @@ def load_model_yaml(path: str | Path) -> ModelSpec:
     path = Path(path)
     data = read_yaml(path)
     r = Reader(str(path))
-    data = r.mapping(data, "", ("name", "gravity", "bodies", "joints", "points", "contact", "couplers"),
-                     required=("bodies", "joints"))
+    data = r.mapping(data, "", ("name", "gravity", "bodies", "joints", "points", "contact", "couplers",
+                                "wrap_objects", "muscles"), required=("bodies", "joints"))
     name = r.name(data.get("name", path.parent.name), "name")
     gravity = r.vector(data.get("gravity", [0.0, -9.80665, 0.0]), "gravity", "m/s^2")
     bodies = _bodies(r, data["bodies"], path.parent)
@@ -75,11 +76,14 @@ def load_model_yaml(path: str | Path) -> ModelSpec:
     known = {GROUND, *body_by_name}
     points = _points(r, data.get("points", {}) or {}, known)
     half_spaces, spheres = _contact(r, data.get("contact", {}) or {}, known)
-    couplers = _couplers(r, data.get("couplers", {}) or {}, [c.name for j in joints for c in j.coordinates])
+    coordinates = [c.name for j in joints for c in j.coordinates]
+    couplers = _couplers(r, data.get("couplers", {}) or {}, coordinates)
+    wraps = read_wrap_objects(r, data.get("wrap_objects", {}) or {}, known, _offset)
+    muscles = read_muscles(r, data.get("muscles", {}) or {}, known, coordinates, wraps)
     spec = ModelSpec(name=name, bodies=tuple(body_by_name[b] for b in order), couplers=couplers,
                      joints=tuple(joint_by_child[b] for b in order), points=points,
                      half_spaces=half_spaces, contact_spheres=spheres, gravity=gravity,
-                     source=str(path))
+                     source=str(path), muscles=muscles, wrap_objects=wraps)
     check_unique_names(spec)
     return spec
 
