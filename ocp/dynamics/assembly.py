@@ -16,6 +16,7 @@ registered type) and joint reactions as outputs. Nothing here knows the transcri
 """
 from __future__ import annotations
 
+import fnmatch
 import functools
 import re
 
@@ -68,10 +69,15 @@ class Dynamics:
         self.algebraic_names = [v.name for d in self.declarations for v in d.algebraics]
         targets = self.parameter_targets()
         self.parameters = list(parameters)
-        for par in self.parameters:
-            if par.target not in targets:
+        #: concrete target -> index of its parameter (a pattern binds one parameter to every match)
+        self.bindings: dict[str, int] = {}
+        for i, par in enumerate(self.parameters):
+            target = canonical_target(par.target)
+            matches = fnmatch.filter(targets, target) if "*" in target else [t for t in targets if t == target]
+            if not matches:
                 raise InputError(f"{par.where}.target", f"unknown parameter target '{par.target}'" +
-                                 suggest(par.target, targets, "targets"))
+                                 suggest(target, targets, "targets"))
+            self.bindings.update(dict.fromkeys(matches, i))
         self.parameter_names = [f"/parameter/{par.name}" for par in self.parameters]
 
     def parameter_targets(self) -> list[str]:
@@ -98,7 +104,7 @@ class Dynamics:
     @functools.cached_property
     def _assembled(self):
         """The grid point's System, every component's Equations and the named outputs."""
-        s = System(self.skeleton, self.components, self.declarations, self.parameters)
+        s = System(self.skeleton, self.components, self.declarations, self.parameters, self.bindings)
         for c in self.components:
             c.forces(s)
         s.a = self.components[0].accelerations(s)
@@ -216,8 +222,7 @@ class MusculoskeletalDynamics(Dynamics):
         self.muscles = muscles.muscles if muscles is not None else None
         self.paths = muscles.paths if muscles is not None else None
         self.tendon = muscles.tendon if muscles is not None else "rigid"
-        self.mass_parameters = [(i, par.target.split("/")[1]) for i, par in enumerate(self.parameters)
-                                if par.target.startswith("body/")]
+        self.mass_parameters = [(i, t.split("/")[1]) for t, i in self.bindings.items() if t.startswith("body/")]
         self.skeleton_component.mass_parameters = self.mass_parameters
         if self.mass_parameters and self.mode != "implicit":
             first = self.parameters[self.mass_parameters[0][0]]
@@ -232,6 +237,15 @@ class MusculoskeletalDynamics(Dynamics):
     @property
     def passive(self) -> list:
         return self._passive.passive
+
+
+def canonical_target(target: str) -> str:
+    """A parameter target in the components' slash form: ``model.muscles.<m>.<property>`` is
+    ``muscle/<m>/<property>`` and ``model.bodies.<b>.mass`` is ``body/<b>/mass``; others unchanged."""
+    m = re.fullmatch(r"model\.(muscles|bodies)\.([^.]+)\.(\w+)", target)
+    if m:
+        return f"{'muscle' if m.group(1) == 'muscles' else 'body'}/{m.group(2)}/{m.group(3)}"
+    return target
 
 
 def _extra_component(spec, skeleton):

@@ -88,3 +88,17 @@ def test_derivative_with_respect_to_a_muscle_property_is_exact(gait):
 def test_unknown_muscle_property_target_is_an_input_error(gait):
     with pytest.raises(InputError, match=f"did you mean 'muscle/{MUSCLE}/max_isometric_force'"):
         dynamics(gait, "rigid", [ParameterSpec("k", f"muscle/{MUSCLE}/max_isometric_forse", value=1.0, where="p.yaml: x")])
+
+
+def test_path_style_and_pattern_targets(gait):
+    """``model.muscles.<m>.<property>`` is the same target as ``muscle/<m>/<property>``, and a
+    pattern binds one parameter to every matching target: here every muscle's tendon strain."""
+    prop, value = "tendon_strain_at_one_norm_force", 0.06
+    alias = dynamics(gait, "implicit", [ParameterSpec("e", f"model.muscles.{MUSCLE}.{prop}", value=value)])
+    slash = dynamics(gait, "implicit", [ParameterSpec("e", f"muscle/{MUSCLE}/{prop}", value=value)])
+    np.testing.assert_array_equal(evaluate(alias, [value]), evaluate(slash, [value]))
+    every = dynamics(gait, "implicit", [ParameterSpec("e", f"model.muscles.*.{prop}", value=value)])
+    assert len(every.bindings) == len(gait.muscles)
+    rebuilt = dataclasses.replace(gait, muscles=tuple(dataclasses.replace(m, **{prop: value}) for m in gait.muscles))
+    np.testing.assert_allclose(evaluate(every, [value]), evaluate(dynamics(rebuilt, "implicit"), []), rtol=1e-12,
+                               atol=1e-9)
