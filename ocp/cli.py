@@ -83,6 +83,11 @@ def _cmd_check(args) -> int:
     print("goals: " + ", ".join(f"{g.name} ({g.mode}{f', weight {g.weight:g}' if g.mode == 'cost' else ''})"
                                 for g in problem.goals))
     print(_components_text(problem.model))
+    from .problem.goals import GOALS
+
+    keys = [f"goals.{g.name}.{k}" for g in spec.goals for k in GOALS.types[g.type].parameter_keys]
+    if keys:
+        print("goal parameter targets: " + ", ".join(keys))
     return 0
 
 

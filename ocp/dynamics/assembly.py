@@ -73,6 +73,8 @@ class Dynamics:
         self.bindings: dict[str, int] = {}
         for i, par in enumerate(self.parameters):
             target = canonical_target(par.target)
+            if target.startswith("goals."):  # a goal's number: bound by the goal (ocp/problem/goals.py)
+                continue
             matches = fnmatch.filter(targets, target) if "*" in target else [t for t in targets if t == target]
             if not matches:
                 raise InputError(f"{par.where}.target", f"unknown parameter target '{par.target}'" +

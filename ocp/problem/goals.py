@@ -13,7 +13,7 @@ and its hints come from these declarations (docs/problem_yaml.md lists the types
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import casadi as ca
@@ -61,11 +61,13 @@ class Constraint:
 @dataclass(frozen=True)
 class GoalContext:
     """What a goal type may need besides its spec and the model: its mode, the problem file's
-    folder (for tables) and whether the final time is fixed."""
+    folder (for tables), whether the final time is fixed, and which of its keys the problem made
+    NLP parameters ({key: parameter name}, targets ``goals.<goal>.<key>``)."""
 
     mode: str
     base_dir: str = "."
     fixed_time: bool = True
+    parameters: dict = field(default_factory=dict)
 
 
 class GoalType:
@@ -76,6 +78,8 @@ class GoalType:
     type_name = ""
     keys: dict[str, Key] = {}
     default_mode = "cost"
+    #: keys whose number may be an NLP parameter (``parameters: {p: {target: goals.<goal>.<key>}}``)
+    parameter_keys: tuple[str, ...] = ()
 
     @classmethod
     def default_bounds(cls, params: dict) -> tuple[float, float] | None:
@@ -88,11 +92,19 @@ class GoalType:
 
 
 def make_goal(spec, model, base_dir: str = ".", fixed_time: bool = True) -> Goal:
-    """The goal a (validated) :class:`~ocp.problem.spec.GoalSpec` describes, on `model`."""
+    """The goal a (validated) :class:`~ocp.problem.spec.GoalSpec` describes, on `model`; the
+    model's ``goals.<name>.<key>`` parameters become the goal's parameterized keys."""
     cls = GOALS.types[spec.type]
     mode = spec.params.get("mode", cls.default_mode)
-    goal = cls.build(spec, model, GoalContext(mode, base_dir, fixed_time))
-    bounds = spec.params.get("bounds") or cls.default_bounds(spec.params)
+    prefix = f"goals.{spec.name}."
+    keyed = {par.target[len(prefix):]: par for par in getattr(model, "parameters", []) if par.target.startswith(prefix)}
+    for key, par in keyed.items():
+        if key not in cls.parameter_keys:
+            raise InputError(f"{par.where}.target", f"'{key}' of a {spec.type} goal cannot be a parameter"
+                                                    + (f"; these can: {', '.join(cls.parameter_keys)}"
+                                                       if cls.parameter_keys else "; none of its keys can"))
+    goal = cls.build(spec, model, GoalContext(mode, base_dir, fixed_time, {k: p.name for k, p in keyed.items()}))
+    bounds = goal.bounds if goal.bounds is not None else spec.params.get("bounds") or cls.default_bounds(spec.params)
     return replace(goal, mode=mode, bounds=tuple(bounds) if bounds is not None else None)
 
 
@@ -252,6 +264,7 @@ class AverageSpeed(GoalType):
 
     keys = {"output": Key("string", required=True), "target": Key("number", "SI units per s", required=True)}
     default_mode = "constraint"
+    parameter_keys = ("target",)
 
     @classmethod
     def default_bounds(cls, params):
@@ -260,6 +273,11 @@ class AverageSpeed(GoalType):
     @classmethod
     def build(cls, spec, model, ctx):
         out = _output(model, spec.params["output"], spec.where)
+        if "target" in ctx.parameters:  # an NLP parameter: the constraint is (speed - target) = 0
+            target = model.output(f"/parameter/{ctx.parameters['target']}")
+            goal = Goal(spec.name, spec.weight, spec.where,
+                        endpoint=lambda p0, pf, t0, tf: (pf(out) - p0(out)) / (tf - t0) - p0(target))
+            return replace(goal, bounds=(0.0, 0.0)) if ctx.mode == "constraint" else goal
         offset = 0 if ctx.mode == "constraint" else spec.params["target"]
         return Goal(spec.name, spec.weight, spec.where,
                     endpoint=lambda p0, pf, t0, tf: (pf(out) - p0(out)) / (tf - t0) - offset)

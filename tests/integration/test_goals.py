@@ -176,3 +176,26 @@ def test_constraint_mode_without_bounds_is_an_input_error(tmp_path):
                                     "goals": {"effort": {"type": "effort", "mode": "constraint"}}}))
     with pytest.raises(InputError, match="goals.effort.bounds: a goal in constraint mode needs bounds"):
         load_problem_spec(path)
+
+
+def test_goal_target_as_nlp_parameter(tmp_path):
+    """``goals.speed.target`` as an NLP parameter: one built NLP walks the slider at whichever
+    average speed each solve asks for; a key that cannot be a parameter is an input error."""
+    from ocp.errors import InputError
+
+    data = {"model": str(ROOT / "tests/data/models/slider/model.yaml"),
+            "dynamics": {"actuators": {"x": {"optimal_force": 10.0}}}, "time": {"final": 2.0},
+            "mesh": {"intervals": 10}, "variables": {"/q/x": {"initial": 0.0}, "/qdot/x": {"initial": 0.0}},
+            "goals": {"effort": {"type": "effort"}, "speed": {"type": "average_speed", "output": "/q/x", "target": 0.5}},
+            "parameters": {"v": {"target": "goals.speed.target", "value": 0.5}},
+            "solver": {"print_level": 0, "tolerance": 1e-9}}
+    run, sol = solve(tmp_path, data)
+    for v in (0.5, 0.3):
+        sol = run.solve(parameters={"v": v})
+        assert sol.success and sol.get("/q/x")[-1] == pytest.approx(2.0 * v, abs=1e-8)
+    data["parameters"] = {"v": {"target": "goals.effort.exponent", "value": 2.0}}
+    with pytest.raises(InputError, match="'exponent' of a effort goal cannot be a parameter; none of its keys can"):
+        solve(tmp_path, data)
+    data["parameters"] = {"v": {"target": "goals.sped.target", "value": 0.5}}
+    with pytest.raises(InputError, match="no goal 'sped'; did you mean 'speed'"):
+        solve(tmp_path, data)
