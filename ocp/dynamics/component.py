@@ -115,7 +115,7 @@ class System:
     ``a`` is set by the skeleton component (algebraic variables in implicit mode; forward
     dynamics of the accumulated forces in explicit mode) after all forces are in."""
 
-    def __init__(self, skeleton, components, declarations, parameters, bindings: dict[str, int] | None = None):
+    def __init__(self, skeleton, components, declarations, parameters, bindings: dict[str, int]):
         self.skeleton = skeleton
         sizes = {k: sum(len(getattr(d, k)) for d in declarations) for k in ("states", "controls", "algebraics")}
         self.x = ca.SX.sym("x", sizes["states"])
@@ -136,9 +136,8 @@ class System:
         self.a = None
         self.tau = ca.SX.zeros(n)
         self.W = ca.SX.zeros(6, len(skeleton.body_names))
-        #: concrete target -> index of the NLP parameter bound to it
-        self._param_index = dict(bindings) if bindings is not None else {par.target: i
-                                                                         for i, par in enumerate(parameters)}
+        #: concrete target -> index of the NLP parameter bound to it (Dynamics.bindings)
+        self._param_index = dict(bindings)
 
     def own(self, comp, kind: str) -> ca.SX:
         """The component's own block of ``x`` (kind ``states``), ``u`` (``controls``) or ``z``

@@ -18,7 +18,7 @@ from typing import Callable
 
 import casadi as ca
 
-from ..errors import InputError
+from ..errors import InputError, suggest
 from .keys import Key, Registry
 
 GOALS = Registry("goal")
@@ -91,19 +91,34 @@ class GoalType:
         raise NotImplementedError
 
 
-def make_goal(spec, model, base_dir: str = ".", fixed_time: bool = True) -> Goal:
-    """The goal a (validated) :class:`~ocp.problem.spec.GoalSpec` describes, on `model`; the
-    model's ``goals.<name>.<key>`` parameters become the goal's parameterized keys."""
-    cls = GOALS.types[spec.type]
-    mode = spec.params.get("mode", cls.default_mode)
-    prefix = f"goals.{spec.name}."
-    keyed = {par.target[len(prefix):]: par for par in getattr(model, "parameters", []) if par.target.startswith(prefix)}
-    for key, par in keyed.items():
+def goal_parameters(goals, parameters) -> dict[str, dict[str, str]]:
+    """{goal name: {key: parameter name}} for the parameters whose target is a goal's number,
+    ``goals.<goal>.<key>``; an unknown goal, or a key its type does not declare in
+    ``parameter_keys``, is an input error."""
+    by_name = {g.name: g for g in goals}
+    out: dict[str, dict[str, str]] = {}
+    for par in parameters:
+        if not par.target.startswith("goals."):
+            continue
+        name, _, key = par.target[len("goals."):].partition(".")
+        if name not in by_name:
+            raise InputError(f"{par.where}.target", f"no goal '{name}'" + suggest(name, by_name, "goals"))
+        cls = GOALS.types[by_name[name].type]
         if key not in cls.parameter_keys:
-            raise InputError(f"{par.where}.target", f"'{key}' of a {spec.type} goal cannot be a parameter"
+            raise InputError(f"{par.where}.target", f"'{key}' of a {cls.type_name} goal cannot be a parameter"
                                                     + (f"; these can: {', '.join(cls.parameter_keys)}"
                                                        if cls.parameter_keys else "; none of its keys can"))
-    goal = cls.build(spec, model, GoalContext(mode, base_dir, fixed_time, {k: p.name for k, p in keyed.items()}))
+        out.setdefault(name, {})[key] = par.name
+    return out
+
+
+def make_goal(spec, model, base_dir: str = ".", fixed_time: bool = True,
+              parameters: dict[str, str] | None = None) -> Goal:
+    """The goal a (validated) :class:`~ocp.problem.spec.GoalSpec` describes, on `model`;
+    `parameters`: its keys that are NLP parameters ({key: parameter name}, :func:`goal_parameters`)."""
+    cls = GOALS.types[spec.type]
+    mode = spec.params.get("mode", cls.default_mode)
+    goal = cls.build(spec, model, GoalContext(mode, base_dir, fixed_time, dict(parameters or {})))
     bounds = goal.bounds if goal.bounds is not None else spec.params.get("bounds") or cls.default_bounds(spec.params)
     return replace(goal, mode=mode, bounds=tuple(bounds) if bounds is not None else None)
 

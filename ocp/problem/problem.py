@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError, suggest
-from .goals import Constraint, Goal, make_constraint, make_goal
+from .goals import Constraint, Goal, goal_parameters, make_constraint, make_goal
 from .spec import ProblemSpec
 
 
@@ -68,12 +68,8 @@ def build_problem(spec: ProblemSpec) -> Problem:
     from pathlib import Path
 
     base = str(Path(spec.file).parent)
-    goals = tuple(make_goal(g, model, base, not spec.free_final_time) for g in spec.goals)
-    names = [g.name for g in spec.goals]
-    for par in spec.parameters:  # goals.<goal>.<key>: the goal must exist (its key was checked by make_goal)
-        if par.target.startswith("goals.") and par.target.split(".")[1] not in names:
-            raise InputError(f"{par.where}.target", f"no goal '{par.target.split('.')[1]}'" + suggest(
-                par.target.split(".")[1], names, "goals"))
+    keyed = goal_parameters(spec.goals, spec.parameters)
+    goals = tuple(make_goal(g, model, base, not spec.free_final_time, keyed.get(g.name)) for g in spec.goals)
     constraints = tuple(make_constraint(c, model) for c in spec.constraints)
     return Problem(spec, model, infos, goals, constraints)
 
