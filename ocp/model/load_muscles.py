@@ -27,13 +27,11 @@ from typing import Any
 
 from ..errors import suggest
 from ..yamlio import Reader, describe
-from .spec import MuscleSpec, PathPointSpec, PathWrapSpec, WrapSpec
+from .spec import QUADRANTS, WRAP_METHODS, MuscleSpec, PathPointSpec, PathWrapSpec, WrapSpec
 
 #: wrap object types and the dimensions each needs (m)
 WRAP_DIMENSIONS = {"cylinder": ("radius", "length"), "sphere": ("radius",), "ellipsoid": ("dimensions",),
                    "torus": ("inner_radius", "outer_radius")}
-QUADRANTS = ("all", "x", "-x", "y", "-y", "z", "-z")
-WRAP_METHODS = ("hybrid", "midpoint", "axial")
 #: muscle properties (MuscleSpec fields besides name, type, path) and their units
 PROPERTY_UNITS = {"max_isometric_force": "N", "optimal_fiber_length": "m", "tendon_slack_length": "m",
                   "pennation_angle_at_optimal": "rad", "max_contraction_velocity": "optimal fibre lengths/s",

@@ -123,6 +123,7 @@ from .spec import (
     PathWrapSpec,
     PointSpec,
     TransformSpec,
+    WRAP_METHODS,
     WrapSpec,
     depth_first_order,
 )
@@ -659,7 +660,6 @@ def _contact(r: _Osim) -> tuple[tuple[HalfSpaceSpec, ...], tuple[ContactSphereSp
 # ---------------------------------------------------------------------------------------------
 _QUADRANTS = {"all": "all", "unassigned": "all", "": "all", "x": "x", "+x": "x", "-x": "-x", "y": "y", "+y": "y",
               "-y": "-y", "z": "z", "+z": "z", "-z": "-z"}
-_WRAP_METHODS = ("hybrid", "midpoint", "axial")
 #: Per muscle class: OpenSim defaults of the properties mapped onto sinew's (De Groote) muscle, and
 #: where they come from (a property of the muscle, or "Curve/property" of a curve object inside it).
 _MUSCLE_MAP: dict[str, dict[str, tuple[str, float]]] = {
@@ -844,8 +844,8 @@ def _geometry_path(r: _Osim, muscle, coordinates: set[str], wraps: dict[str, Wra
             r.fail(w, "wrap_object", f"no wrap object named {name!r}" +
                    (f"; wrap objects: {', '.join(sorted(wraps))}" if wraps else " (the model has none)"))
         method = (r.text(w, "method") or "hybrid").strip().lower()
-        if method not in _WRAP_METHODS:
-            r.fail(w, "method", f"unknown wrap method {method!r}; expected one of {', '.join(_WRAP_METHODS)}")
+        if method not in WRAP_METHODS:
+            r.fail(w, "method", f"unknown wrap method {method!r}; expected one of {', '.join(WRAP_METHODS)}")
         raw = r.numbers(w, "range", 2, (-1.0, -1.0))
         if any(v != int(v) for v in raw):
             r.fail(w, "range", f"expected two integer path point numbers, got {list(raw)}")

@@ -200,6 +200,9 @@ class ModelSpec:
 # ---------------------------------------------------------------------------------------------
 #: Kinds of path points (OpenSim PathPoint, ConditionalPathPoint, MovingPathPoint).
 PATH_POINT_KINDS = ("fixed", "conditional", "moving")
+#: Wrap-object sides (``WrapSpec.quadrant``) and ellipsoid wrapping methods (``PathWrapSpec.method``).
+QUADRANTS = ("all", "x", "-x", "y", "-y", "z", "-z")
+WRAP_METHODS = ("hybrid", "midpoint", "axial")
 #: Wrap object types (OpenSim WrapCylinder, WrapSphere, WrapEllipsoid, WrapTorus).
 WRAP_TYPES = ("cylinder", "sphere", "ellipsoid", "torus")
 #: Wrap quadrants as OpenSim spells them canonically ("all" = no restriction).
