@@ -241,12 +241,19 @@ class MusculoskeletalDynamics(Dynamics):
         return self._passive.passive
 
 
+#: the model-file sections of the path form of parameter targets and their slash prefixes
+_TARGET_SECTIONS = {"muscles": "muscle", "bodies": "body", "contact.spheres": "contact"}
+
+
 def canonical_target(target: str) -> str:
-    """A parameter target in the components' slash form: ``model.muscles.<m>.<property>`` is
-    ``muscle/<m>/<property>`` and ``model.bodies.<b>.mass`` is ``body/<b>/mass``; others unchanged."""
-    m = re.fullmatch(r"model\.(muscles|bodies)\.([^.]+)\.(\w+)", target)
+    """A parameter target in the components' slash form: the path form ``model.<section>.<name>.
+    <key>[.<key>…]`` names the model file's keys (``model.muscles.<m>.<property>``,
+    ``model.muscles.<m>.path.<point>.<x|y|z>``, ``model.bodies.<b>.mass``,
+    ``model.contact.spheres.<s>.radius``, ``model.contact.spheres.<s>.location.<x|y|z>``) and is
+    ``muscle/<m>/…``, ``body/<b>/…`` or ``contact/<s>/…``; other targets are unchanged."""
+    m = re.fullmatch(r"model\.(muscles|bodies|contact\.spheres)\.([^.]+)\.(\w+(?:\.[^.]+)*)", target)
     if m:
-        return f"{'muscle' if m.group(1) == 'muscles' else 'body'}/{m.group(2)}/{m.group(3)}"
+        return f"{_TARGET_SECTIONS[m.group(1)]}/{m.group(2)}/{m.group(3).replace('.', '/')}"
     return target
 
 

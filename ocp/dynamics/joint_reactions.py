@@ -45,6 +45,8 @@ class JointReactions(Base):
 
         if self.skeleton_component is not None and self.skeleton_component.mass_parameters:
             raise KeyError("joint reactions are not available with body mass parameters")
+        if self.muscles is not None and self.muscles.point_parameters:
+            raise KeyError("joint reactions are not available with path point parameters")
         if joint not in self._cache:
             tension = self.muscles.values["tendon_force"] if self.muscles is not None else ca.SX(0, 1)
             f = joint_reaction_function(self.skeleton, self._paths, [joint], name=f"joint_reaction_{joint}")

@@ -9,9 +9,13 @@ surrogate). The implicit tendon adds the fibre–tendon equilibrium as a residua
 Muscle properties ``muscle/<m>/<property>`` (:data:`ocp.model.muscles.SYMBOLIC_PROPERTIES`,
 SI units, e.g. ``muscle/soleus_r/tendon_slack_length``) may be NLP parameters or design
 variables: the muscle equations then take them as symbols (exact derivatives, no rebuild).
+So may the body-frame coordinates (m) of fixed and conditional path points,
+``muscle/<m>/path/<point>/<x|y|z>`` (exact paths only; e.g. an attachment to design): lengths
+and moment arms then come from :meth:`ocp.model.paths.MusclePaths.parametric`.
 """
 from __future__ import annotations
 
+import functools
 import re
 
 import casadi as ca
@@ -49,6 +53,8 @@ class Muscles(Base):
             self.paths = fit_polynomial_paths(self.paths, fit_ranges or {}, degree=options.polynomial_degree)
         self.muscles = MuscleSet(muscle_parameters(specs))
         self.values: dict = {}
+        #: ((muscle, point, axis), parameter index) of the path point coordinates that are parameters
+        self.point_parameters: list = []
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -64,7 +70,31 @@ class Muscles(Base):
         params = self.muscles.params
         targets = {f"muscle/{m}/{prop}": float(getattr(params, prop)[i])
                    for prop in SYMBOLIC_PROPERTIES for i, m in enumerate(self.names)}
+        targets.update({t: value for t, (_, value) in self._point_targets.items()})
         return Declaration(states=states, controls=controls, parameter_targets=targets)
+
+    @functools.cached_property
+    def _point_targets(self) -> dict[str, tuple[tuple[int, int, int], float]]:
+        """{``muscle/<m>/path/<point>/<axis>``: ((muscle, point, axis) indices, nominal m)} of the
+        fixed and conditional path points (exact paths only)."""
+        from ..model.paths import MusclePaths
+
+        if not isinstance(self.paths, MusclePaths):
+            return {}
+        return {f"muscle/{m.name}/path/{p.name}/{axis}": ((i, j, k), float(p.location[k]))
+                for i, m in enumerate(self.paths.muscles) for j, p in enumerate(m.path_points)
+                if p.kind != "moving" for k, axis in enumerate("xyz")}
+
+    def _geometry(self, s: System):
+        """Muscle–tendon lengths and moment arms at ``s.q``, with the path point coordinates the
+        problem made NLP parameters as symbols."""
+        bound = [(where, s.parameter_index(t)) for t, (where, _) in self._point_targets.items()
+                 if s.parameter_index(t) is not None]
+        self.point_parameters = bound
+        if not bound:
+            return self.paths.lengths(s.q), self.paths.moment_arms(s.q)
+        f = self.paths.parametric([where for where, _ in bound])
+        return f(s.q, ca.vertcat(*[s.p[k] for _, k in bound]))
 
     def _symbolic_properties(self, s: System) -> dict:
         """{property: SX column} for the properties of which the problem made any muscle's an
@@ -85,8 +115,7 @@ class Muscles(Base):
         M = len(self.names)
         x, u = s.own(self, "states"), s.own(self, "controls")
         act, exc = x[:M], u[:M]
-        length = self.paths.lengths(s.q)
-        arms = self.paths.moment_arms(s.q)
+        length, arms = self._geometry(s)
         speed = -ca.mtimes(arms, s.v)  # dl/dt = (∂l/∂q) v = -R v
         symbolic = self._symbolic_properties(s)
         self.max_isometric_force = symbolic.get("max_isometric_force", ca.DM(self.muscles.params.max_isometric_force))

@@ -503,8 +503,11 @@ class MusclePaths:
     def _sym(self):
         return ca.SX.sym("q", self.n_q)
 
-    def segments(self, q) -> list[list[dict]]:
+    def segments(self, q, locations: Mapping[tuple[int, int], Any] | None = None) -> list[list[dict]]:
         """The weighted straight or wrapped segments of every muscle's path, in ground (q: SX).
+
+        ``locations`` replaces the body-frame locations of fixed or conditional path points:
+        ``{(muscle index, point index): 3-vector (m, CasADi)}`` (see :meth:`parametric`).
 
         Per muscle, one dict per pair of path points ``(i, j)`` (0-based) that can be
         consecutive: ``weight`` (1, or the product of ConditionalPathPoint gates, see the module
@@ -521,9 +524,12 @@ class MusclePaths:
                 poses[body] = (sk.frame_position(body)(q), sk.frame_rotation(body)(q))
             return poses[body]
 
-        def point(p: PathPointSpec):
+        def point(i: int, j: int, p: PathPointSpec):
             o, R = pose(p.body)
-            return o + ca.mtimes(R, self._local_location(p, lambda c: self.coordinate_value(c, q)))
+            local = (locations or {}).get((i, j))
+            if local is None:
+                local = self._local_location(p, lambda c: self.coordinate_value(c, q))
+            return o + ca.mtimes(R, local)
 
         def wrap_frame(name):
             wrap = self.wrap_objects[name]
@@ -532,8 +538,8 @@ class MusclePaths:
             return o + ca.mtimes(R, ca.DM(T[:3, 3])), ca.mtimes(R, ca.DM(T[:3, :3]))
 
         out = []
-        for m in self.muscles:
-            pts = [point(p) for p in m.path_points]
+        for i_m, m in enumerate(self.muscles):
+            pts = [point(i_m, j, p) for j, p in enumerate(m.path_points)]
             gates = [self._gate(p, self.coordinate_value(p.coordinate, q)) if p.kind == "conditional" else None
                      for p in m.path_points]
             by_segment: dict[int, list] = {}
@@ -560,9 +566,9 @@ class MusclePaths:
             out.append(segments)
         return out
 
-    def _length_expressions(self, q) -> list:
+    def _length_expressions(self, q, locations=None) -> list:
         out = []
-        for segments in self.segments(q):
+        for segments in self.segments(q, locations):
             total = 0
             for seg in segments:
                 P, S = seg["points"]
@@ -618,6 +624,28 @@ class MusclePaths:
             return ca.Function("muscle_lengths_moment_arms", [q], [l, -ca.jacobian(l, q)], ["q"],
                                ["muscle_tendon_length", "moment_arms"])
         return self._function("lengths_and_moment_arms", build)
+
+    def parametric(self, points: Sequence[tuple[int, int, int]]) -> ca.Function:
+        """``(q, c) -> (muscle_tendon_length, moment_arms)`` with path point coordinates as inputs.
+
+        ``c[k]`` (m, body frame) is coordinate ``axis`` (0 x, 1 y, 2 z) of path point ``point``
+        of muscle ``muscle`` for ``points[k] = (muscle, point, axis)`` (0-based indices); only
+        fixed and conditional points have a location to replace. Which segment a wrap applies
+        to stays the choice made at the nominal locations.
+        """
+        c = ca.SX.sym("c", len(points))
+        locations: dict[tuple[int, int], Any] = {}
+        for k, (i, j, axis) in enumerate(points):
+            p = self.muscles[i].path_points[j]
+            if p.kind == "moving":
+                raise ValueError(f"muscle '{self.muscles[i].name}': the moving path point '{p.name}' has no "
+                                 f"location to make a parameter")
+            loc = locations.setdefault((i, j), ca.SX(ca.DM(p.location)))
+            loc[axis] = c[k]
+        q = self._sym
+        l = ca.vertcat(*self._length_expressions(q, locations)) if self.n_muscles else ca.SX(0, 1)
+        return ca.Function("muscle_paths_parametric", [q, c], [ca.cse(l), ca.cse(-ca.jacobian(l, q))],
+                           ["q", "c"], ["muscle_tendon_length", "moment_arms"])
 
     def spanned_coordinates(self, samples: int = 50, tolerance: float = 1e-6, seed: int = 0,
                             poses: np.ndarray | None = None) -> dict[str, tuple[str, ...]]:
