@@ -52,7 +52,9 @@ body; without it, ``omega = 0`` is assumed.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
+from types import SimpleNamespace
 from typing import Union
 
 import casadi as ca
@@ -273,11 +275,11 @@ def _force_and_point(p: SmoothContactParameters, c, vc, o, n, vh, w):
 
     # Hertz force with a tanh switch of the indentation.
     k = 0.5 * p.stiffness ** (2.0 / 3.0)
-    f_hertz = (4.0 / 3.0) * k * np.sqrt(R * k) * ca.sqrt(delta**2 + p.constant_contact_force) ** 1.5
+    f_hertz = (4.0 / 3.0) * k * (R * k) ** 0.5 * ca.sqrt(delta**2 + p.constant_contact_force) ** 1.5
     f_hertz = f_hertz * (0.5 + 0.5 * ca.tanh(p.hertz_smoothing * delta))
 
     # Hunt–Crossley dissipation, switched off for separation faster than 2 / (3 c).
-    if p.dissipation > 0:
+    if isinstance(p.dissipation, (ca.SX, ca.MX)) or p.dissipation > 0:
         d = p.dissipation
         f_normal = f_hertz * (1 + 1.5 * d * v_normal)
         f_normal = f_normal * (0.5 + 0.5 * ca.tanh(p.hunt_crossley_smoothing * (v_normal + 2.0 / (3.0 * d))))
@@ -296,7 +298,15 @@ def _force_and_point(p: SmoothContactParameters, c, vc, o, n, vh, w):
     return -force_on_half_space, point
 
 
-def contact_forces_function(skeleton, name: str = "contact_forces") -> ca.Function:
+#: sphere quantities that may be symbolic (:func:`contact_forces_function`'s ``parameters``;
+#: dissipation only where the model's is > 0): SmoothContactParameters fields, and the centre's
+#: body-frame coordinates ``location/x|y|z`` (m)
+SYMBOLIC_CONTACT = ("radius", "stiffness", "dissipation", "static_friction", "dynamic_friction",
+                    "viscous_friction", "location/x", "location/y", "location/z")
+
+
+def contact_forces_function(skeleton, name: str = "contact_forces",
+                            parameters: Sequence[tuple[int, str]] = ()) -> ca.Function:
     """All contact spheres of a model as one Function of the skeleton state.
 
     Parameters
@@ -306,6 +316,9 @@ def contact_forces_function(skeleton, name: str = "contact_forces") -> ca.Functi
         parameters are the model file's, with OpenSim's defaults for the rest.
     name : str
         Name of the Function.
+    parameters : sequence of (sphere index, quantity)
+        Quantities (:data:`SYMBOLIC_CONTACT`) that become the entries of a third input ``c``,
+        in this order (e.g. ``(0, "location/y")``, ``(2, "radius")``).
 
     Returns
     -------
@@ -322,14 +335,33 @@ def contact_forces_function(skeleton, name: str = "contact_forces") -> ca.Functi
     half_spaces = {h.name: h for h in spec.half_spaces}
     q = ca.SX.sym("q", skeleton.n_q)
     v = ca.SX.sym("v", skeleton.n_q)
+    c = ca.SX.sym("c", len(parameters))
     nb = len(skeleton.body_names)
     wrench = ca.SX.zeros(6, nb)
     forces, points = [], []
-    for sphere in spec.contact_spheres:
+    for i, sphere in enumerate(spec.contact_spheres):
         hs = half_spaces[sphere.half_space]
         params = SmoothContactParameters(**sphere.parameters)
-        center = skeleton.frame_position(sphere.name)(q)
-        v_center, omega = skeleton.frame_velocity(sphere.name)(q, v)
+        mine = {key: c[k] for k, (j, key) in enumerate(parameters) if j == i}
+        unknown = sorted(set(mine) - set(SYMBOLIC_CONTACT))
+        if unknown:
+            raise ValueError(f"contact sphere '{sphere.name}': {unknown} cannot be symbolic; "
+                             f"those that can: {', '.join(SYMBOLIC_CONTACT)}")
+        if any(key.startswith("location/") for key in mine):
+            location = ca.SX(ca.DM(sphere.location))
+            for k, axis in enumerate("xyz"):
+                location[k] = mine.get(f"location/{axis}", location[k])
+            R_body = skeleton.frame_rotation(sphere.body)(q)
+            v_body, omega = skeleton.frame_velocity(sphere.body)(q, v)
+            center = skeleton.frame_position(sphere.body)(q) + ca.mtimes(R_body, location)
+            v_center = v_body + ca.cross(omega, ca.mtimes(R_body, location))
+        else:
+            center = skeleton.frame_position(sphere.name)(q)
+            v_center, omega = skeleton.frame_velocity(sphere.name)(q, v)
+        if any(not key.startswith("location/") for key in mine):
+            values = {f.name: getattr(params, f.name) for f in fields(params)}
+            values.update({key: x for key, x in mine.items() if not key.startswith("location/")})
+            params = SimpleNamespace(**values)
         origin = skeleton.frame_position(hs.name)(q)
         normal = half_space_normal_from_frame(skeleton.frame_rotation(hs.name)(q))
         # velocity of the half-space's material point at the contact point: needs the point
@@ -347,6 +379,7 @@ def contact_forces_function(skeleton, name: str = "contact_forces") -> ca.Functi
             wrench[:, skeleton.body_names.index(hs.body)] -= w
         forces.append(force)
         points.append(point)
-    return ca.Function(name, [q, v], [ca.horzcat(*forces) if forces else ca.SX(3, 0),
+    inputs, names = ([q, v, c], ["q", "v", "c"]) if parameters else ([q, v], ["q", "v"])
+    return ca.Function(name, inputs, [ca.horzcat(*forces) if forces else ca.SX(3, 0),
                                       ca.horzcat(*points) if points else ca.SX(3, 0), wrench],
-                       ["q", "v"], ["force", "point", "wrench"])
+                       names, ["force", "point", "wrench"])
