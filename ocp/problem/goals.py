@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field, replace
+from collections.abc import Mapping
 from typing import Callable
 
 import casadi as ca
@@ -47,6 +48,9 @@ class Goal:
     divide_by: Callable | None = None
     #: a term of all grid values at once: (X, Z, U, times) -> scalar (e.g. control rates)
     on_grid: Callable | None = None
+    #: the goal's numbers that are NLP parameters (:data:`COMMON_PARAMETER_KEYS`): key ->
+    #: (point evaluator) -> value, e.g. ``{"weight": lambda p0: p0(model.output("/parameter/w"))}``
+    parameters: Mapping[str, Callable] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -91,10 +95,21 @@ class GoalType:
         raise NotImplementedError
 
 
+#: numbers of every goal that may be NLP parameters (targets ``goals.<goal>.<key>``): its weight
+#: (cost mode) and its lower and upper bound (constraint mode)
+COMMON_PARAMETER_KEYS = {"weight": "cost", "bounds[0]": "constraint", "bounds[1]": "constraint"}
+
+
+def parameter_keys(goal_type: str) -> tuple[str, ...]:
+    """The keys of a goal type whose numbers may be NLP parameters: the type's own and the common ones."""
+    return (*GOALS.types[goal_type].parameter_keys, *COMMON_PARAMETER_KEYS)
+
+
 def goal_parameters(goals, parameters) -> dict[str, dict[str, str]]:
     """{goal name: {key: parameter name}} for the parameters whose target is a goal's number,
-    ``goals.<goal>.<key>``; an unknown goal, or a key its type does not declare in
-    ``parameter_keys``, is an input error."""
+    ``goals.<goal>.<key>``; an unknown goal, a key its type does not declare in
+    ``parameter_keys`` (besides :data:`COMMON_PARAMETER_KEYS`), or a weight of a constraint /
+    a bound of a cost, is an input error."""
     by_name = {g.name: g for g in goals}
     out: dict[str, dict[str, str]] = {}
     for par in parameters:
@@ -103,11 +118,15 @@ def goal_parameters(goals, parameters) -> dict[str, dict[str, str]]:
         name, _, key = par.target[len("goals."):].partition(".")
         if name not in by_name:
             raise InputError(f"{par.where}.target", f"no goal '{name}'" + suggest(name, by_name, "goals"))
-        cls = GOALS.types[by_name[name].type]
-        if key not in cls.parameter_keys:
-            raise InputError(f"{par.where}.target", f"'{key}' of a {cls.type_name} goal cannot be a parameter"
-                                                    + (f"; these can: {', '.join(cls.parameter_keys)}"
-                                                       if cls.parameter_keys else "; none of its keys can"))
+        goal = by_name[name]
+        cls = GOALS.types[goal.type]
+        if key not in parameter_keys(goal.type):
+            raise InputError(f"{par.where}.target", f"'{key}' of the {cls.type_name} goal '{name}' cannot be a parameter; "
+                                                    f"these can: {', '.join(parameter_keys(goal.type))}")
+        mode = goal.params.get("mode", cls.default_mode)
+        if COMMON_PARAMETER_KEYS.get(key, mode) != mode:
+            raise InputError(f"{par.where}.target", f"'{key}' of goal '{name}' means something only in "
+                                                    f"{COMMON_PARAMETER_KEYS[key]} mode; the goal is a {mode}")
         out.setdefault(name, {})[key] = par.name
     return out
 
@@ -118,9 +137,13 @@ def make_goal(spec, model, base_dir: str = ".", fixed_time: bool = True,
     `parameters`: its keys that are NLP parameters ({key: parameter name}, :func:`goal_parameters`)."""
     cls = GOALS.types[spec.type]
     mode = spec.params.get("mode", cls.default_mode)
-    goal = cls.build(spec, model, GoalContext(mode, base_dir, fixed_time, dict(parameters or {})))
+    parameters = dict(parameters or {})
+    goal = cls.build(spec, model, GoalContext(mode, base_dir, fixed_time, parameters))
     bounds = goal.bounds if goal.bounds is not None else spec.params.get("bounds") or cls.default_bounds(spec.params)
-    return replace(goal, mode=mode, bounds=tuple(bounds) if bounds is not None else None)
+    common = {key: (lambda p0, out=model.output(f"/parameter/{name}"): p0(out))
+              for key, name in parameters.items() if key in COMMON_PARAMETER_KEYS}
+    return replace(goal, mode=mode, bounds=tuple(bounds) if bounds is not None else None,
+                   parameters={**goal.parameters, **common})
 
 
 def make_constraint(spec, model) -> Constraint:

@@ -228,10 +228,17 @@ class Transcription:
                 value = value + goal.on_grid(X, Z, U, times_sym)
             if goal.divide_by is not None:
                 value = value / goal.divide_by(at_point(0), at_point(npts - 1), t0, tf)
-            if goal.mode == "constraint":
+            par = {key: fn(at_point(0)) for key, fn in goal.parameters.items()}
+            if goal.mode == "constraint" and {"bounds[0]", "bounds[1]"} & set(par):
+                for side, (lo, hi) in (("bounds[0]", (0, np.inf)), ("bounds[1]", (-np.inf, 0))):
+                    bound = par.get(side, goal.bounds[side == "bounds[1]"])
+                    if side in par or np.isfinite(bound):  # value - bound >= 0 (lower), <= 0 (upper)
+                        add(value - bound, lo, hi, lambda r, goal=goal, side=side: f"{goal.where}.{side}",
+                            f"goals.{goal.name}")
+            elif goal.mode == "constraint":
                 add(value, goal.bounds[0], goal.bounds[1], lambda r, goal=goal: goal.where, f"goals.{goal.name}")
             else:
-                terms.append((goal.name, goal.weight * value))
+                terms.append((goal.name, par.get("weight", goal.weight) * value))
         f = ca.sum1(ca.vertcat(*[t for _, t in terms])) if terms else ca.MX(0)
         tf_sym = ca.MX.sym("tf")
         times = ca.Function("grid_times", [tf_sym], [t0 + (tf_sym - t0) * ca.DM(self.grid_fractions())])
