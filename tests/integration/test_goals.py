@@ -194,8 +194,50 @@ def test_goal_target_as_nlp_parameter(tmp_path):
         sol = run.solve(parameters={"v": v})
         assert sol.success and sol.get("/q/x")[-1] == pytest.approx(2.0 * v, abs=1e-8)
     data["parameters"] = {"v": {"target": "goals.effort.exponent", "value": 2.0}}
-    with pytest.raises(InputError, match="'exponent' of a effort goal cannot be a parameter; none of its keys can"):
+    with pytest.raises(InputError, match="'exponent' of the effort goal 'effort' cannot be a parameter; "
+                                         "these can: weight, bounds\\[0\\], bounds\\[1\\]"):
         solve(tmp_path, data)
     data["parameters"] = {"v": {"target": "goals.sped.target", "value": 0.5}}
     with pytest.raises(InputError, match="no goal 'sped'; did you mean 'speed'"):
         solve(tmp_path, data)
+
+
+def test_goal_weight_and_bound_as_nlp_parameters(tmp_path):
+    """A goal's weight (cost mode) and bounds (constraint mode) as NLP parameters: one NLP,
+    re-solved at other values, gives what a problem file with those numbers gives. Slider of
+    the constrained-effort test: the least effort in time T is 0.12 / T³, so an active bound E
+    gives T = (0.12 / E)^(1/3); with cost T + w ∫u² dt the optimum is T = (0.36 w)^(1/4)."""
+    from ocp.errors import InputError
+
+    slider = str(ROOT / "tests/data/models/slider/model.yaml")
+    base = {"model": slider, "dynamics": {"actuators": {"x": {"optimal_force": 10.0, "bounds": [-5, 5]}}},
+            "time": {"final": [0.5, 4.0]}, "mesh": {"intervals": 10},
+            "variables": {"/q/x": {"initial": 0.0, "final": 1.0}, "/qdot/x": {"initial": 0.0, "final": 0.0}},
+            "goals": {"time": {"type": "final_time"},
+                      "effort": {"type": "effort", "mode": "constraint", "bounds": [0, 0.015]}},
+            "parameters": {"E": {"target": "goals.effort.bounds[1]", "value": 0.015}},
+            "solver": {"print_level": 0, "tolerance": 1e-10}}
+    run, sol = solve(tmp_path, base)
+    assert sol.success and sol.time[-1] == pytest.approx(2.0, rel=1e-6)
+    for E in (0.12, 0.0075):
+        sol = run.solve(parameters={"E": E})
+        assert sol.success and sol.time[-1] == pytest.approx((0.12 / E) ** (1 / 3), rel=1e-6)
+
+    weighted = {**base, "goals": {"time": {"type": "final_time"}, "effort": {"type": "effort", "weight": 1.0}},
+                "parameters": {"w": {"target": "goals.effort.weight", "value": 1.0}}}
+    run, sol = solve(tmp_path, weighted)
+    fixed = {}
+    for w in (1.0, 3.0):
+        sol = run.solve(parameters={"w": w})
+        _, ref = solve(tmp_path, {**weighted, "parameters": {},
+                                  "goals": {**weighted["goals"], "effort": {"type": "effort", "weight": w}}})
+        assert sol.success and ref.success
+        assert sol.time[-1] == pytest.approx(ref.time[-1], rel=1e-7)
+        assert sol.time[-1] == pytest.approx((0.36 * w) ** 0.25, rel=1e-6)
+        assert sol.objective == pytest.approx(ref.objective, rel=1e-7)
+        fixed[w] = sol.time[-1]
+    assert fixed[3.0] > fixed[1.0] * 1.2  # a heavier effort weight slows the slider down
+
+    bad = {**weighted, "parameters": {"E": {"target": "goals.effort.bounds[1]", "value": 0.01}}}
+    with pytest.raises(InputError, match="'bounds\\[1\\]' of goal 'effort' means something only in constraint mode"):
+        solve(tmp_path, bad)
