@@ -83,9 +83,10 @@ def _cmd_check(args) -> int:
     print("goals: " + ", ".join(f"{g.name} ({g.mode}{f', weight {g.weight:g}' if g.mode == 'cost' else ''})"
                                 for g in problem.goals))
     print(_components_text(problem.model))
-    from .problem.goals import GOALS
+    from .problem.goals import COMMON_PARAMETER_KEYS, GOALS, parameter_keys
 
-    keys = [f"goals.{g.name}.{k}" for g in spec.goals for k in GOALS.types[g.type].parameter_keys]
+    keys = [f"goals.{g.name}.{k}" for g in spec.goals for k in parameter_keys(g.type)
+            if COMMON_PARAMETER_KEYS.get(k, "any") in ("any", g.params.get("mode", GOALS.types[g.type].default_mode))]
     if keys:
         print("goal parameter targets: " + ", ".join(keys))
     return 0
@@ -100,14 +101,22 @@ def _components_text(model) -> str:
         lines.append(f"  {comp.name}: {', '.join(counts) or 'no variables'}")
     targets = model.parameter_targets()
     lines.append(f"parameter targets ({len(targets)}; parameters: {{name: {{target, value | bounds}}}}):")
-    groups: dict[tuple[str, str], list[str]] = {}  # kind/<name>/quantity -> names, in order
+    groups: dict[tuple[str, str], dict[str, None]] = {}  # kind/<name>/quantity -> names, in order
     for t in targets:
-        kind, _, rest = t.partition("/")
-        name, _, quantity = rest.rpartition("/")
-        groups.setdefault((kind, quantity), []).append(name)
-    for (kind, quantity), names in groups.items():
+        kind, name, *rest = t.split("/")
+        quantity = "/".join(rest)
+        if rest[0] == "path":  # muscle/<m>/path/<point>/<axis>: one entry per point
+            name, quantity = f"{name}/{rest[1]}", "x|y|z"
+        elif rest[0] == "location":
+            quantity = "location/x|y|z"
+        groups.setdefault((kind, quantity), {})[name] = None
+    for (kind, quantity), found in groups.items():
+        names = list(found)
+        if quantity == "x|y|z":
+            lines.append(f"  {kind}/<muscle>/path/<point>/x|y|z for {len(names)} <muscle>/<point>: {', '.join(names)}")
+            continue
         lines.append(f"  {kind}/{names[0]}/{quantity}" if len(names) == 1 else
-                     f"  {kind}/<name>/{quantity} for {len(names)} names: {', '.join(names)}")
+                     f"  {kind}/<name>/{quantity} for {len(names)}: {', '.join(names)}")
     for par in model.parameters:
         lines.append(f"  {par.target}  <- {'design variable' if par.optimized else 'NLP parameter'} '{par.name}'")
     return "\n".join(lines)
