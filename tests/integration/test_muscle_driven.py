@@ -89,3 +89,20 @@ def test_muscles_do_the_work(solutions):
     forces = np.array(model.output("muscle_forces")(x, z, u, [])).ravel()
     R = np.array(model.paths.moment_arms(x[0])).ravel()
     assert tau == pytest.approx(R @ forces, rel=1e-10)
+
+
+def test_attachment_point_as_design_variable(tmp_path):
+    """The flexor's insertion along the rod (``muscle/flexor/path/flexor_insertion/y``, m) as a
+    design variable: the optimum is inside its bounds, and the same NLP with the insertion as a
+    fixed parameter gives that objective there and more effort on either side of it."""
+    target = "muscle/flexor/path/flexor_insertion/y"
+    _, designed = solve(tmp_path, "implicit", parameters={"c": {"target": target, "bounds": [-0.4, -0.05],
+                                                                "guess": -0.2}})
+    assert designed.success, designed.status
+    c = designed.parameters["c"]
+    assert -0.35 < c < -0.1
+    run, _ = solve(tmp_path, "implicit", parameters={"c": {"target": target, "value": -0.2}})
+    at = {d: run.solve(parameters={"c": c + d}) for d in (-0.005, 0.0, 0.005)}
+    assert all(s.success for s in at.values())
+    assert at[0.0].objective == pytest.approx(designed.objective, rel=1e-6)
+    assert min(at[-0.005].objective, at[0.005].objective) > designed.objective * 1.05
