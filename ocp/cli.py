@@ -4,6 +4,8 @@
   tendon forces, for models with muscles) at states.
 - ``sinew solve PROBLEM.yaml [--out DIR] [--set key.path=value ...] [--guess RUN_DIR|FILE.sto]``
 - ``sinew check PROBLEM.yaml``: validate and build the NLP, print its size; no solve.
+- ``sinew static PROBLEM.yaml [--out DIR] [--set key.path=value ...]``: static optimisation of a
+  prescribed motion (``kind: static`` files; ``sinew solve`` runs them too).
 - ``sinew show RUN_DIR``: print a run's summary and regenerate its figures.
 
 Exit codes: 0 success, 1 solver failure (results still written, marked failed), 2 bad input
@@ -40,6 +42,11 @@ def _parser() -> argparse.ArgumentParser:
     ch = sub.add_parser("check", help="validate a problem and build its NLP without solving")
     ch.add_argument("problem")
     ch.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    st = sub.add_parser("static", help="static optimisation of a prescribed motion (kind: static file)")
+    st.add_argument("problem", help="static problem YAML file (kind: static)")
+    st.add_argument("--out", default="results", help="results root folder (default: results)")
+    st.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                    help="override a key, e.g. static.exponent=3 (value parsed as YAML)")
     sh = sub.add_parser("show", help="print a run's summary and regenerate its figures")
     sh.add_argument("run_dir")
     return p
@@ -236,6 +243,40 @@ def _solve_continued(args, spec, tmp):
     return run, run.solve(guess=guess, warm=warm), {}
 
 
+def _kind(args) -> str:
+    """The ``kind:`` of the YAML file named by ``args.problem`` (default problem)."""
+    from .problem.spec import read_problem_data
+
+    data = read_problem_data(args.problem, _overrides(args.set))
+    return data.get("kind", "problem") if isinstance(data, dict) else "problem"
+
+
+def _cmd_static(args) -> int:
+    """``sinew static``: static optimisation of a ``kind: static`` file; exit 0 solved, 1 solver
+    failure (results written, marked failed), 2 bad input."""
+    import time
+
+    from .static import build_static, load_static_spec, solve_static
+    from .static.results import write_static_run
+
+    t0 = time.perf_counter()
+    spec = load_static_spec(args.problem, _overrides(args.set))
+    problem = build_static(spec)
+    s = problem.settings
+    print(f"static optimisation {spec.name}: {problem.n_frames} frames, {len(problem.muscle_names)} muscles, "
+          f"{len(problem.reserves)} reserves; {s.criterion} criterion on {s.quantity}"
+          f"{f', exponent {s.exponent:g}' if s.criterion == 'polynomial' else ''}, physiology "
+          f"{'on' if s.physiology else 'off'}", flush=True)
+    sol = solve_static(problem)
+    out = write_static_run(spec, sol, args.out, time.perf_counter() - t0)
+    word = "solved" if sol.success else "FAILED"
+    print(f"{word}: {sol.status} after {sol.iterations} iterations, objective {sol.objective:.6g}; largest "
+          f"equilibrium error {sol.equilibrium_error().max():.3g}; solve {sol.solve_time_s:.2f} s, total "
+          f"{time.perf_counter() - t0:.2f} s")
+    print(f"results: {out}")
+    return 0 if sol.success else 1
+
+
 def _cmd_solve(args) -> int:
     import time
 
@@ -243,6 +284,8 @@ def _cmd_solve(args) -> int:
     from .problem.phases import PhasedSpec, load_spec
     from .run import summary
 
+    if _kind(args) == "static":
+        return _cmd_static(args)
     t0 = time.perf_counter()
     spec = load_spec(args.problem, _overrides(args.set))
     phased = isinstance(spec, PhasedSpec)
@@ -344,7 +387,8 @@ def _cmd_model(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        return {"model": _cmd_model, "solve": _cmd_solve, "check": _cmd_check, "show": _cmd_show}[args.command](args)
+        return {"model": _cmd_model, "solve": _cmd_solve, "check": _cmd_check, "show": _cmd_show,
+                "static": _cmd_static}[args.command](args)
     except InputError as exc:
         print(f"sinew: error: {exc}", file=sys.stderr)
         return 2

@@ -73,7 +73,7 @@ def _write_trajectory(folder: Path, phase, traj, name: str, **arrays) -> None:
     write_sto(folder / "solution.sto", traj.time, cols, name=name)
 
 
-def _write_meta(tmp: Path, spec, summary: dict) -> None:
+def write_meta(tmp: Path, spec, summary: dict) -> None:
     (tmp / "summary.json").write_text(json.dumps(summary, indent=2))
     run_yaml = {"problem": spec.resolved, "problem_file": spec.file, "versions": package_versions(),
                 "git_commit": git_commit(Path(spec.file).resolve().parent)}
@@ -89,7 +89,7 @@ def write_run(tmp: Path, final: Path, run, sol, summary: dict, figures: bool = T
     first = run.phases[0]
     _write_trajectory(tmp, first, values, run.spec.name, w=sol.w, lam_w=sol.lam_w, lam_g=sol.lam_g,
                       success=np.array(sol.success))
-    _write_meta(tmp, run.spec, summary)
+    write_meta(tmp, run.spec, summary)
     for ph, s in zip(run.phases if sol.phases else (), sol.phases):
         folder = tmp / "phases" / ph.name
         folder.mkdir(parents=True)
@@ -101,10 +101,10 @@ def write_run(tmp: Path, final: Path, run, sol, summary: dict, figures: bool = T
         lay = first.nlp.layout
         if values.state_names == lay.state_names and values.control_names == lay.control_names:
             write_model_figures(first, values, tmp / "figures", title=run.spec.name)
-    return _move_into_place(tmp, final)
+    return move_into_place(tmp, final)
 
 
-def _move_into_place(tmp: Path, final: Path) -> Path:
+def move_into_place(tmp: Path, final: Path) -> Path:
     if final.exists():  # never overwrite an earlier run
         final = final.with_name(final.name + "-" + hashlib.sha1(str(tmp).encode()).hexdigest()[:4])
     os.rename(tmp, final)

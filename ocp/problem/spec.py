@@ -22,8 +22,11 @@ from .keys import read_keys
 SCHEMES = ("trapezoidal", "hermite_simpson", "radau")
 MODES = ("implicit", "explicit")
 
-TOP_KEYS = ("name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
+TOP_KEYS = ("kind", "name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
             "solver", "guess", "parameters", "metrics", "references")
+#: kinds of YAML files (``kind:``; default problem): optimal-control problems (``sinew solve``) and
+#: static optimisation on prescribed motion (``sinew static``, ocp/static)
+KINDS = ("problem", "static")
 #: task metric sets for summary.json (``metrics: [jump]``; ocp/analysis/metrics.py)
 METRIC_SETS = ("jump", "gait", "joint_loads")
 
@@ -339,6 +342,10 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     of a multi-phase problem), used in error messages."""
     r = Reader(file, prefix)
     data = r.mapping(data, "", TOP_KEYS, required=("model", "time"))
+    if data.get("kind", "problem") != "problem":
+        r.fail("kind", f"a {data['kind']!r} file is not an optimal-control problem: run it with `sinew "
+                       f"{data['kind']}`" if data["kind"] in KINDS else f"expected one of {', '.join(KINDS)}, "
+                                                                          f"got {describe(data['kind'])}")
     name = r.name(data.get("name", Path(file).stem), "name")
     model = r.name(data["model"], "model")
     if not Path(model).is_absolute() and (Path(file).parent / model).exists():

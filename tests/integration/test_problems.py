@@ -27,6 +27,12 @@ def test_problem_loads_and_builds(path):
     assert text.startswith("# Objective:"), "problem files start with the header comment"
     for word in ("Introduction:", "States:", "Controls:", "Parameters:"):
         assert f"# {word}" in text
+    if yaml.safe_load(text).get("kind") == "static":  # static optimisation (ocp/static)
+        from ocp.static import build_static, load_static_spec
+
+        problem = build_static(load_static_spec(path))
+        assert problem.n_frames > 0 and problem.muscle_names
+        return
     spec = load_spec(path)
     if isinstance(spec, PhasedSpec):
         nlp = Run.build(spec, print_level=0).nlp

@@ -30,6 +30,7 @@ LAYERS = [
     ("analysis", ("ocp.analysis",)),
     ("run", ("ocp.run", "ocp.phased")),
     ("results", ("ocp.io", "ocp.io.results")),
+    ("static", ("ocp.static",)),
     ("cli", ("ocp.cli", "ocp.__main__")),
 ]
 

@@ -1,0 +1,147 @@
+"""Static optimisation (``kind: static``, ``sinew static``) on the shipped walk: joint-moment
+equilibrium at every frame, the min/max criterion against p = 2, and bad input (exit 2 naming
+the file and key)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from ocp.cli import main
+from ocp.static import build_static, load_static_spec, solve_static
+
+ROOT = Path(__file__).resolve().parents[2]
+WALK = ROOT / "problems/stress/walk_static.yaml"
+DATA = ROOT / "models/opensim/data"
+
+
+@pytest.fixture(scope="module")
+def solutions():
+    out = {}
+    for key, overrides in {"p2": {}, "physiology": {"static.physiology": True},
+                           "minmax": {"static.criterion": "minmax"},
+                           "stress3": {"static.quantity": "stress", "static.exponent": 3, "static.physiology": True}
+                           }.items():
+        sol = solve_static(build_static(load_static_spec(WALK, overrides)))
+        assert sol.success, (key, sol.status)
+        out[key] = sol
+    return out
+
+
+@pytest.mark.parametrize("key", ["p2", "physiology", "minmax", "stress3"])
+def test_joint_moment_equilibrium_at_every_frame(solutions, key):
+    sol = solutions[key]
+    assert sol.problem.n_frames > 50
+    assert sol.equilibrium_error().max() < 1e-8
+    lo, hi = sol.problem.settings.activation_bounds
+    assert sol.activations.min() >= lo - 1e-9 and sol.activations.max() <= hi + 1e-9
+
+
+def test_muscles_carry_the_joint_moments(solutions):
+    """Reserves of optimal force 1 are expensive, so the muscles carry the leg joints' moments:
+    the reserves there stay below 1 % of the inverse-dynamics moments."""
+    sol = solutions["p2"]
+    pb = sol.problem
+    legs = [j for j, (c, _) in enumerate(pb.reserves) if not c.startswith(("pelvis", "lumbar"))]
+    index = {c: i for i, c in enumerate(pb.skeleton.coordinate_names)}
+    for j in legs:
+        c = pb.reserves[j][0]
+        rms_tau = np.sqrt(np.mean(pb.data.tau[:, index[c]] ** 2))
+        assert np.sqrt(np.mean(sol.reserve_torques[:, j] ** 2)) < 0.01 * rms_tau, c
+
+
+def test_minmax_lowers_the_largest_activation(solutions):
+    """Per frame, the min/max criterion's largest activation is at most that of p = 2 (same
+    reserves' share aside, which both keep near zero on the legs)."""
+    p2, mm = solutions["p2"], solutions["minmax"]
+    assert np.all(mm.activations.max(axis=1) <= p2.activations.max(axis=1) + 1e-6)
+    assert np.mean(mm.activations.max(axis=1)) < np.mean(p2.activations.max(axis=1))
+
+
+def test_static_cli_writes_a_run_directory(tmp_path):
+    assert main(["static", str(WALK), "--out", str(tmp_path)]) == 0
+    run = next((tmp_path / "walk_static").iterdir())
+    import json
+
+    info = json.loads((run / "summary.json").read_text())
+    assert info["success"] and info["kind"] == "static" and info["metrics"]["max_equilibrium_error"] < 1e-8
+    assert info["wall_time_s"] > 0
+    from ocp.io.sto import read_sto
+
+    t, cols, _ = read_sto(run / "activations.sto")
+    assert "/forceset/soleus_r/activation" in cols and len(t) == info["n_frames"]
+    assert (run / "figures" / "activations.png").is_file()
+
+
+def _write(tmp_path, data, name="p.yaml"):
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _base():
+    data = yaml.safe_load(WALK.read_text())
+    data["model"] = str(ROOT / "models/opensim/gait10dof18musc.osim")
+    data["motion"] = {"coordinates": str(DATA / "subject01_walk_IK.mot"), "lowpass_hz": 6, "time": [0.6, 1.9],
+                      "external_loads": str(DATA / "subject01_walk_grf.xml")}
+    return data
+
+
+def test_bad_input_exits_2_naming_file_and_key(tmp_path, capsys):
+    # kinematics without some model coordinates
+    lines = (DATA / "subject01_walk_IK.mot").read_text().splitlines()
+    end = next(i for i, l in enumerate(lines) if l.strip() == "endheader")
+    labels = lines[end + 1].split("\t")
+    drop = [labels.index("knee_angle_r"), labels.index("lumbar_extension")]
+    keep = lambda row: "\t".join(x for i, x in enumerate(row.split("\t")) if i not in drop)  # noqa: E731
+    (tmp_path / "ik.mot").write_text("\n".join(lines[:end + 1] + [keep(l) for l in lines[end + 1:]]) + "\n")
+    cases = []
+    data = _base()
+    data["motion"]["coordinates"] = str(tmp_path / "ik.mot")
+    cases.append((data, "motion.coordinates", "no column for the model coordinates knee_angle_r, lumbar_extension"))
+    # a load on a body the model lacks
+    xml = (DATA / "subject01_walk_grf.xml").read_text().replace("<applied_to_body>calcn_r", "<applied_to_body>calcn_rr")
+    (tmp_path / "grf.xml").write_text(xml.replace("subject01_walk_grf.mot", str(DATA / "subject01_walk_grf.mot")))
+    data = _base()
+    data["motion"]["external_loads"] = str(tmp_path / "grf.xml")
+    cases.append((data, "applied_to_body", "no body 'calcn_rr' in the model; did you mean 'calcn_r'"))
+    # time ranges that do not overlap
+    data = _base()
+    data["motion"]["time"] = [3.0, 4.0]
+    cases.append((data, "motion.coordinates", "time window [3, 4] s is not inside the table's"))
+    # a cut-off above the Nyquist frequency
+    data = _base()
+    data["motion"]["lowpass_hz"] = 500
+    cases.append((data, "motion.coordinates", "cut-off 500 Hz is not below the Nyquist frequency"))
+    # unknown key and a reserve matching nothing
+    data = _base()
+    data["static"]["exponnent"] = 2
+    cases.append((data, "static.exponnent", "did you mean 'exponent'"))
+    data = _base()
+    data["reserves"] = {"hipflex.*": 1.0}
+    cases.append((data, "reserves.hipflex.*", "matches no coordinate"))
+    for k, (data, key, message) in enumerate(cases):
+        path = _write(tmp_path, data, f"bad{k}.yaml")
+        assert main(["static", str(path), "--out", str(tmp_path / "out")]) == 2, key
+        err = capsys.readouterr().err
+        assert str(path) in err and key in err and message in err, err
+        assert "Traceback" not in err
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").rglob("summary.json"))
+
+
+def test_external_loads_outside_the_motion_window(tmp_path, capsys):
+    """Loads that end before the motion's window: an input error naming the loads file."""
+    lines = (DATA / "subject01_walk_grf.mot").read_text().splitlines()
+    end = next(i for i, l in enumerate(lines) if l.strip() == "endheader")
+    short = [l for l in lines[end + 2:] if l.strip() and float(l.split()[0]) <= 1.0]
+    (tmp_path / "grf.mot").write_text("\n".join(lines[:end + 2] + short) + "\n")
+    (tmp_path / "grf.xml").write_text((DATA / "subject01_walk_grf.xml").read_text().replace("subject01_walk_grf.mot",
+                                                                                           "grf.mot"))
+    data = _base()
+    data["motion"]["external_loads"] = str(tmp_path / "grf.xml")
+    path = _write(tmp_path, data)
+    assert main(["static", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "motion.external_loads" in err and "the external loads cover [0, 1] s" in err, err
