@@ -92,8 +92,10 @@ def motion_data(skeleton, paths, muscles, kinematics, wrenches: np.ndarray, phys
                       per_activation, passive, wrenches)
 
 
-def build_static(spec: StaticSpec) -> StaticProblem:
-    """Load the model, the motion and the loads of a static problem file and compute its frames."""
+def build_static(spec: StaticSpec, kinematics=None) -> StaticProblem:
+    """Load the model, the motion and the loads of a static problem file and compute its frames;
+    `kinematics` (:class:`~ocp.model.kinematics.Kinematics`, e.g. another tool's processed
+    coordinates, speeds and accelerations) replaces the file's ``motion.coordinates``."""
     from ..model import load_model
     from ..model.external_loads import read_external_loads
     from ..model.kinematics import read_kinematics
@@ -107,8 +109,9 @@ def build_static(spec: StaticSpec) -> StaticProblem:
     if not specs:
         raise InputError(f"{spec.file}: muscles.include", f"pattern {spec.include!r} matches no muscle of the model "
                                                           f"({len(model_spec.muscles)} muscles)")
-    kin = read_kinematics(spec.motion.coordinates, skeleton, lowpass_hz=spec.motion.lowpass_hz,
-                          window=spec.motion.window, where=f"{spec.file}: motion.coordinates ({spec.motion.coordinates})")
+    kin = kinematics or read_kinematics(spec.motion.coordinates, skeleton, lowpass_hz=spec.motion.lowpass_hz,
+                                        window=spec.motion.window,
+                                        where=f"{spec.file}: motion.coordinates ({spec.motion.coordinates})")
     if spec.motion.external_loads:
         where = f"{spec.file}: motion.external_loads ({spec.motion.external_loads})"
         loads = read_external_loads(spec.motion.external_loads, skeleton, where=where)

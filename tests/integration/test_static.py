@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from ocp.cli import main
+from opensim_oracle import needs_opensim, opensim_json
 from ocp.static import build_static, load_static_spec, solve_static
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -145,3 +146,60 @@ def test_external_loads_outside_the_motion_window(tmp_path, capsys):
     assert main(["static", str(path), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert "motion.external_loads" in err and "the external loads cover [0, 1] s" in err, err
+
+
+# ---------------------------------------------------------------------------------------------
+# OpenSim 4.6's StaticOptimization on the same set-up (bench/opensim_static.py, in a subprocess)
+# ---------------------------------------------------------------------------------------------
+OPENSIM_TOLERANCE = 1e-5  # OpenSim's convergence criterion; at 1e-8 its optimizer reports no
+#                           solution at every frame and stops further from the optimum
+
+
+@pytest.fixture(scope="module")
+def opensim_so():
+    request = {"model": str(ROOT / "models/opensim/gait10dof18musc.osim"),
+               "coordinates": str(DATA / "subject01_walk_IK.mot"),
+               "external_loads": str(DATA / "subject01_walk_grf.xml"), "lowpass_hz": 6.0, "time": [0.6, 1.9],
+               "physiology": False, "tolerance": OPENSIM_TOLERANCE, "reserve_optimal_force": 1.0}
+    return opensim_json((ROOT / "bench/opensim_static.py").read_text(), request, timeout=600)
+
+
+def _opensim_kinematics(answer, names):
+    from ocp.model.kinematics import Kinematics
+
+    cols = {k: np.column_stack([answer["kinematics"][c][k] for c in names]) for k in ("q", "u", "udot")}
+    return Kinematics(np.array(answer["time"]), tuple(names), cols["q"], cols["u"], cols["udot"])
+
+
+@needs_opensim
+def test_kinematics_pipeline_matches_opensim(opensim_so):
+    """sinew's padding, filter and splines against the q, u, u̇ OpenSim's StaticOptimization used.
+    OpenSim resamples the table (its time stamps, printed to 8 digits, are not uniform to
+    machine precision), so its frames sit ~1e-6 s off the rows and its values differ slightly."""
+    pb = build_static(load_static_spec(WALK))
+    osim = _opensim_kinematics(opensim_so, pb.skeleton.coordinate_names)
+    assert osim.n_frames == pb.n_frames
+    assert np.abs(osim.time - pb.data.time).max() < 1e-5
+    assert np.abs(osim.q - pb.data.q).max() < 2e-5            # rad or m; measured 9e-6
+    assert np.abs(osim.qdot - pb.data.qdot).max() < 3e-4      # measured 1.3e-4
+    assert np.abs(osim.qddot - pb.data.qddot).max() < 5e-3    # measured 2.4e-3 (rms of q̈: ~5 rad/s²)
+
+
+@needs_opensim
+def test_static_optimisation_matches_opensim_without_physiology(opensim_so):
+    """use_muscle_physiology = false, exponent 2, reserves of optimal force 1 on every coordinate,
+    minimum activation 0.01: with OpenSim's own processed kinematics the activations agree to
+    1e-3 RMS per muscle (the issue's bound). OpenSim meets the equilibrium only to ~1e-5..1e-4
+    (its log: "could not find a solution" at about half the frames), sinew to 1e-8."""
+    spec = load_static_spec(WALK)
+    names = build_static(spec).skeleton.coordinate_names
+    pb = build_static(spec, kinematics=_opensim_kinematics(opensim_so, names))
+    sol = solve_static(pb)
+    assert sol.success and sol.equilibrium_error().max() < 1e-8
+    A = np.column_stack([opensim_so["activations"][m] for m in pb.muscle_names])
+    E = np.column_stack([opensim_so["activations"][f"reserve_{c}"] for c, _ in pb.reserves])
+    rms = np.sqrt(np.mean((sol.activations - A) ** 2, axis=0))
+    assert rms.max() < 1e-3, dict(zip(pb.muscle_names, rms))
+    assert np.sqrt(np.mean((sol.reserve_controls - E) ** 2, axis=0)).max() < 1e-2  # pelvis residuals (N)
+    own = solve_static(build_static(spec))  # sinew's own kinematics pipeline
+    assert np.sqrt(np.mean((own.activations - A) ** 2, axis=0)).max() < 1e-3
