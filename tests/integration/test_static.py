@@ -151,6 +151,8 @@ def test_external_loads_outside_the_motion_window(tmp_path, capsys):
 # ---------------------------------------------------------------------------------------------
 # OpenSim 4.6's StaticOptimization on the same set-up (bench/opensim_static.py, in a subprocess)
 # ---------------------------------------------------------------------------------------------
+#: the OpenSim side (a string constant, so tests/unit/test_opensim_reference.py checks the store against it)
+OPENSIM_SCRIPT = (ROOT / "bench/opensim_static.py").read_text()
 OPENSIM_TOLERANCE = 1e-5  # OpenSim's convergence criterion; at 1e-8 its optimizer reports no
 #                           solution at every frame and stops further from the optimum
 
@@ -161,7 +163,7 @@ def opensim_so():
                "coordinates": str(DATA / "subject01_walk_IK.mot"),
                "external_loads": str(DATA / "subject01_walk_grf.xml"), "lowpass_hz": 6.0, "time": [0.6, 1.9],
                "physiology": False, "tolerance": OPENSIM_TOLERANCE, "reserve_optimal_force": 1.0}
-    return opensim_json((ROOT / "bench/opensim_static.py").read_text(), request, timeout=600)
+    return opensim_json(OPENSIM_SCRIPT, request, timeout=600)
 
 
 def _opensim_kinematics(answer, names):
