@@ -161,7 +161,7 @@ class NLP:
                  "upper": float(self.ubg[i]), "violation": float(viol[i])} for i in order if viol[i] > tolerance]
 
     def summary(self) -> str:
-        jac = ca.Function("jac_g", [self.w], [ca.jacobian(self.g, self.w)])
+        jac = ca.Function("jac_g", [self.w, self.p], [ca.jacobian(self.g, self.w)])
         nnz = jac.sparsity_out(0).nnz()
         lay = self.layout
         return (f"NLP: {self.n_variables} variables ({len(lay.state_names)} states × {lay.n_points} points, "

@@ -19,7 +19,7 @@ def static_summary(sol: StaticSolution, wall_time_s: float) -> dict:
     pb = sol.problem
     eq = sol.equilibrium_error()
     torques = sol.reserve_torques
-    return {
+    out = {
         "problem": pb.name, "kind": "static", "success": sol.success, "status": sol.status,
         "iterations": sol.iterations, "objective": sol.objective, "wall_time_s": wall_time_s,
         "solve_time_s": sol.solve_time_s, "n_frames": pb.n_frames, "time": [float(pb.data.time[0]),
@@ -36,6 +36,21 @@ def static_summary(sol: StaticSolution, wall_time_s: float) -> dict:
             "reserve_optimal_force": {c: f for c, f in pb.reserves},
         },
     }
+    if pb.reference_forces is not None:  # static optimisation on a dynamic solution's own motion
+        F0 = pb.max_isometric_force
+        df = (sol.forces - pb.reference_forces) / F0
+        da = sol.activations - pb.reference_activations
+        out["static_vs_dynamic"] = {
+            "solution": pb.data_source, "rms_normalized_force_difference": dict(zip(pb.muscle_names, _rms(df))),
+            "rms_activation_difference": dict(zip(pb.muscle_names, _rms(da))),
+            "peak_normalized_force_static": dict(zip(pb.muscle_names, (sol.forces / F0).max(axis=0).tolist())),
+            "peak_normalized_force_dynamic": dict(zip(pb.muscle_names,
+                                                      (pb.reference_forces / F0).max(axis=0).tolist()))}
+    return out
+
+
+def _rms(x: np.ndarray) -> list[float]:
+    return np.sqrt(np.mean(x ** 2, axis=0)).tolist()
 
 
 def _figures(sol: StaticSolution, folder: Path) -> None:

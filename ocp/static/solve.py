@@ -54,6 +54,10 @@ class StaticProblem:
     data: MotionData
     paths: object = None
     solver: dict = field(default_factory=dict)
+    #: with ``motion.solution``: that run's muscle forces (N) and activations at the frames (N × M)
+    reference_forces: np.ndarray | None = None
+    reference_activations: np.ndarray | None = None
+    data_source: str = ""
 
     @property
     def n_frames(self) -> int:
@@ -109,16 +113,26 @@ def build_static(spec: StaticSpec, kinematics=None) -> StaticProblem:
     if not specs:
         raise InputError(f"{spec.file}: muscles.include", f"pattern {spec.include!r} matches no muscle of the model "
                                                           f"({len(model_spec.muscles)} muscles)")
+    paths = MusclePaths(skeleton, specs)
+    muscles = MuscleSet(muscle_parameters(specs))
+    run = None
+    if kinematics is None and spec.motion.solution:
+        where = f"{spec.file}: motion.solution ({spec.motion.solution})"
+        kinematics, run = solution_motion(spec.motion.solution, skeleton, spec.motion.window, where)
     kin = kinematics or read_kinematics(spec.motion.coordinates, skeleton, lowpass_hz=spec.motion.lowpass_hz,
                                         window=spec.motion.window,
                                         where=f"{spec.file}: motion.coordinates ({spec.motion.coordinates})")
+    W = np.zeros((kin.n_frames, 6, len(skeleton.body_names)))
     if spec.motion.external_loads:
         where = f"{spec.file}: motion.external_loads ({spec.motion.external_loads})"
         loads = read_external_loads(spec.motion.external_loads, skeleton, where=where)
         loads.check_times(kin.time, where)
-        W = loads.wrenches(skeleton, kin.time, kin.q)
-    else:
-        W = np.zeros((kin.n_frames, 6, len(skeleton.body_names)))
+        W = W + loads.wrenches(skeleton, kin.time, kin.q)
+    if run is not None and model_spec.contact_spheres:  # the run's own ground reactions
+        from ..model.contact import contact_forces_function
+
+        wrench = contact_forces_function(skeleton).map(kin.n_frames)(kin.q.T, kin.qdot.T)[2]
+        W = W + np.stack(np.split(np.asarray(wrench), kin.n_frames, axis=1))
     reserves = []
     for c in skeleton.coordinate_names:
         force = next((f for pattern, f in spec.reserves.items() if re.fullmatch(pattern, c)), None)
@@ -128,12 +142,68 @@ def build_static(spec: StaticSpec, kinematics=None) -> StaticProblem:
         if not any(re.fullmatch(pattern, c) for c in skeleton.coordinate_names):
             raise InputError(f"{spec.file}: reserves.{pattern}", "matches no coordinate of the model; coordinates: "
                                                                  + ", ".join(skeleton.coordinate_names))
-    paths = MusclePaths(skeleton, specs)
-    muscles = MuscleSet(muscle_parameters(specs))
     data = motion_data(skeleton, paths, muscles, kin, W, spec.settings.physiology)
-    return StaticProblem(spec.name, skeleton, tuple(m.name for m in specs),
-                         np.asarray(muscles.params.max_isometric_force, dtype=float), tuple(reserves), spec.settings,
-                         data, paths, dict(spec.solver))
+    names = tuple(m.name for m in specs)
+    forces, acts = run_muscle_forces(run, names, paths, muscles, kin) if run is not None else (None, None)
+    return StaticProblem(spec.name, skeleton, names, np.asarray(muscles.params.max_isometric_force, dtype=float),
+                         tuple(reserves), spec.settings, data, paths, dict(spec.solver), forces, acts,
+                         spec.motion.solution or spec.motion.coordinates or "")
+
+
+def solution_motion(run_dir, skeleton, window, where: str):
+    """(Kinematics at the grid points of a converged ``sinew solve`` run, (trajectory, rows)):
+    ``/q``, ``/qdot`` and (implicit dynamics) ``/qddot`` of every coordinate, else q̈ from a
+    natural quintic spline through q̇; repeated times (phase joins) are dropped."""
+    import json
+    from pathlib import Path
+
+    from ..model.kinematics import Kinematics, _natural_quintic
+    from ..trajectory import Trajectory
+
+    folder = Path(run_dir)
+    summary = folder / "summary.json"
+    status = json.loads(summary.read_text()).get("status") if summary.is_file() else None
+    if status != "success":
+        raise InputError(where, f"the run did not converge (summary.json: status {status}): its motion is no optimum")
+    traj = Trajectory.from_npz(folder / "solution.npz")
+    names = skeleton.coordinate_names
+    missing = [f"/{k}/{c}" for k in ("q", "qdot") for c in names if f"/{k}/{c}" not in traj.state_names]
+    if missing:
+        raise InputError(where, f"the run has no states {', '.join(missing)} (is it a run of this model?)")
+    t, rows = np.unique(traj.time, return_index=True)
+    Q = np.column_stack([traj.get(f"/q/{c}")[rows] for c in names])
+    V = np.column_stack([traj.get(f"/qdot/{c}")[rows] for c in names])
+    if all(f"/qddot/{c}" in traj.algebraic_names for c in names):
+        A = np.column_stack([traj.get(f"/qddot/{c}")[rows] for c in names])
+    else:
+        A = _natural_quintic(t, V)(t, 1)
+    lo, hi = (t[0], t[-1]) if window is None else window
+    keep = (t >= lo - 1e-12) & (t <= hi + 1e-12)
+    if keep.sum() < 2:
+        raise InputError(where, f"time window [{lo:g}, {hi:g}] s holds fewer than 2 grid points of the run "
+                                f"([{t[0]:g}, {t[-1]:g}] s)")
+    kin = Kinematics(t[keep], tuple(names), Q[keep], V[keep], A[keep], str(folder))
+    return kin, (traj, rows[keep])
+
+
+def run_muscle_forces(run, names, paths, muscles, kin):
+    """(forces N, activations) of muscles `names` in a run at the frames: F0 × its normalized
+    tendon-force states (elastic tendons), else the rigid-tendon force of its activations;
+    (None, None) if the run lacks those muscles."""
+    traj, rows = run
+    act = [f"/muscle/{m}/activation" for m in names]
+    if not all(a in traj.state_names for a in act):
+        return None, None
+    A = np.column_stack([traj.get(a)[rows] for a in act])
+    F0 = np.asarray(muscles.params.max_isometric_force, dtype=float)
+    tendon = [f"/muscle/{m}/tendon_force" for m in names]
+    if all(f in traj.state_names for f in tendon):
+        return np.column_stack([traj.get(f)[rows] for f in tendon]) * F0, A
+    N = kin.n_frames
+    L, R = paths.lengths_and_moment_arms.map(N)(kin.q.T)
+    R = np.stack(np.split(np.asarray(R), N, axis=1))
+    speed = -np.einsum("kmj,kj->km", R, kin.qdot).T
+    return np.asarray(muscles.rigid_force.map(N)(A.T, np.asarray(L), speed)[0]).T, A
 
 
 @dataclass

@@ -7,6 +7,7 @@
     model: ../../models/opensim/gait10dof18musc.osim
     motion:
       coordinates: ../../models/opensim/data/subject01_walk_IK.mot   # .mot/.sto; degrees if the header says so
+      # solution: ../../results/gait/predict_2d/<run>   # or a sinew run directory (instead of coordinates)
       lowpass_hz: 6                 # Hz, zero-phase low-pass of the coordinates (omit: none)
       time: [0.6, 1.9]              # s, frames: the table's rows inside this window
       external_loads: ../../models/opensim/data/subject01_walk_grf.xml   # OpenSim ExternalLoads (optional)
@@ -37,7 +38,8 @@ from ..yamlio import Reader, beside, describe
 
 TOP_KEYS = ("kind", "name", "model", "motion", "muscles", "reserves", "static", "solver")
 
-MOTION_KEYS = {"coordinates": Key("string", required=True, doc=".mot/.sto table, relative to the problem file"),
+MOTION_KEYS = {"coordinates": Key("string", doc=".mot/.sto table, relative to the problem file"),
+               "solution": Key("string", doc="a sinew run directory: its motion, contact forces and muscle forces"),
                "lowpass_hz": Key("number", "Hz", minimum=0.0, doc="low-pass cut-off of the coordinates"),
                "time": Key("interval", "s", doc="[start, end] of the analysed frames"),
                "external_loads": Key("string", doc="OpenSim ExternalLoads .xml, relative to the problem file")}
@@ -58,10 +60,13 @@ SOLVER_KEYS = {"tolerance": Key("number", default=1e-10, minimum=0.0),
 class MotionSpec:
     """Where the prescribed motion and loads come from (paths resolved; SI units)."""
 
-    coordinates: str
+    coordinates: str | None = None
     lowpass_hz: float | None = None
     window: tuple[float, float] | None = None
     external_loads: str | None = None
+    #: a ``sinew solve`` run directory: q, q̇, q̈ at its grid points, its contact forces as
+    #: external loads, and its muscle forces to compare with (Anderson & Pandy's test)
+    solution: str | None = None
 
 
 @dataclass(frozen=True)
@@ -111,13 +116,23 @@ def parse_static(data: Mapping, file: str) -> StaticSpec:
     if not Path(model).is_absolute() and beside(file, model).exists():
         model = str(beside(file, model))
     m = read_keys(r, data["motion"], "motion", MOTION_KEYS, fixed=())
+    if ("coordinates" in m) == ("solution" in m):
+        r.fail("motion", "give the motion either as coordinates (a .mot/.sto table) or as solution (a run directory)")
     for k in ("coordinates", "external_loads"):
         if k in m:
             path = beside(file, m[k])
             if not path.is_file():
                 r.fail(f"motion.{k}", f"file not found: {path}")
             m[k] = str(path)
-    motion = MotionSpec(m["coordinates"], m.get("lowpass_hz"), m.get("time"), m.get("external_loads"))
+    if "solution" in m:
+        path = beside(file, m["solution"])
+        if not (path / "solution.npz").is_file():
+            r.fail("motion.solution", f"not a run directory (no solution.npz): {path}")
+        if "lowpass_hz" in m:
+            r.fail("motion.lowpass_hz", "a solution's motion is smooth already: no filtering")
+        m["solution"] = str(path)
+    motion = MotionSpec(m.get("coordinates"), m.get("lowpass_hz"), m.get("time"), m.get("external_loads"),
+                        m.get("solution"))
     muscles = r.mapping(data.get("muscles", {}) or {}, "muscles", ("include",))
     include = _regex(r, muscles.get("include", ".*"), "muscles.include")
     reserves = r.mapping(data.get("reserves", {}) or {}, "reserves", tuple(data.get("reserves", {}) or {}))

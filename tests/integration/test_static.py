@@ -123,6 +123,13 @@ def test_bad_input_exits_2_naming_file_and_key(tmp_path, capsys):
     data = _base()
     data["reserves"] = {"hipflex.*": 1.0}
     cases.append((data, "reserves.hipflex.*", "matches no coordinate"))
+    data = _base()
+    data["motion"]["solution"] = str(tmp_path)
+    cases.append((data, "motion", "either as coordinates (a .mot/.sto table) or as solution"))
+    data = _base()
+    del data["motion"]["coordinates"], data["motion"]["lowpass_hz"]
+    data["motion"]["solution"] = str(tmp_path)
+    cases.append((data, "motion.solution", "not a run directory (no solution.npz)"))
     for k, (data, key, message) in enumerate(cases):
         path = _write(tmp_path, data, f"bad{k}.yaml")
         assert main(["static", str(path), "--out", str(tmp_path / "out")]) == 2, key
@@ -205,3 +212,34 @@ def test_static_optimisation_matches_opensim_without_physiology(opensim_so):
     assert np.sqrt(np.mean((sol.reserve_controls - E) ** 2, axis=0)).max() < 1e-2  # pelvis residuals (N)
     own = solve_static(build_static(spec))  # sinew's own kinematics pipeline
     assert np.sqrt(np.mean((own.activations - A) ** 2, axis=0)).max() < 1e-3
+
+
+def test_static_optimisation_of_a_dynamic_optimum_approaches_it_as_activation_dynamics_vanish(tmp_path):
+    """Anderson & Pandy's test on the muscle pendulum (rigid tendons, min ∫Σe² dt): static
+    optimisation (min Σa², force–length–velocity on) on the dynamic optimum's own motion
+    (``motion.solution``) recovers its activations, ever closer as the activation and
+    deactivation time constants shrink (e → a). The initial activation is a free state that
+    costs nothing, so the optimum starts at full activation; the frames start at the first
+    midpoint (t = 0.0125 s)."""
+    model = str(ROOT / "tests/data/models/muscle_pendulum.osim")
+    diff = {}
+    for tau in (0.01, 0.003, 0.001):
+        dynamic = {"name": "swing", "model": model, "dynamics": {"muscles": {"tendon": "rigid"}},
+                   "time": {"final": 1.0}, "mesh": {"intervals": 20},
+                   "variables": {"/q/theta": {"initial": 0.0, "final": 0.8},
+                                 "/qdot/theta": {"bounds": [-20, 20], "initial": 0.0, "final": 0.0}},
+                   "goals": {"effort": {"type": "effort"}}, "solver": {"print_level": 0, "tolerance": 1e-10},
+                   "parameters": {"ta": {"target": "muscle/*/activation_time_constant", "value": tau},
+                                  "td": {"target": "muscle/*/deactivation_time_constant", "value": tau}}}
+        assert main(["solve", str(_write(tmp_path, dynamic, "dynamic.yaml")), "--out", str(tmp_path / "runs"),
+                     "--quiet"]) == 0
+        run = sorted((tmp_path / "runs" / "swing").iterdir())[-1]
+        static = {"kind": "static", "name": "static", "model": model,
+                  "motion": {"solution": str(run), "time": [0.01, 1.0]}, "static": {"physiology": True}}
+        sol = solve_static(build_static(load_static_spec(_write(tmp_path, static, "static.yaml"))))
+        assert sol.success and sol.equilibrium_error().max() < 1e-8
+        pb = sol.problem
+        assert pb.n_frames == 40 and pb.reference_activations is not None
+        diff[tau] = np.sqrt(np.mean((sol.activations - pb.reference_activations) ** 2, axis=0))
+    assert np.all(diff[0.003] < diff[0.01]) and np.all(diff[0.001] < diff[0.003])
+    assert np.all(diff[0.001] < 1e-3) and np.all(diff[0.01] / diff[0.001] > 2.5)  # measured 10× and 2.8×
