@@ -6,6 +6,8 @@
 - ``sinew check PROBLEM.yaml``: validate and build the NLP, print its size; no solve.
 - ``sinew static PROBLEM.yaml [--out DIR] [--set key.path=value ...]``: static optimisation of a
   prescribed motion (``kind: static`` files; ``sinew solve`` runs them too).
+- ``sinew compare COMPARE.yaml [--out DIR] [--dynamic-run RUN_DIR]``: a dynamic problem solved,
+  then static optimisation on its motion, side by side (``kind: compare`` files).
 - ``sinew show RUN_DIR``: print a run's summary and regenerate its figures.
 
 Exit codes: 0 success, 1 solver failure (results still written, marked failed), 2 bad input
@@ -47,6 +49,12 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--out", default="results", help="results root folder (default: results)")
     st.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                     help="override a key, e.g. static.exponent=3 (value parsed as YAML)")
+    cp = sub.add_parser("compare", help="static vs dynamic optimisation on one motion (kind: compare file)")
+    cp.add_argument("problem", help="compare YAML file (kind: compare)")
+    cp.add_argument("--out", default="results", help="results root folder (default: results)")
+    cp.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    cp.add_argument("--dynamic-run", help="an existing run directory of the dynamic problem (skips its solve)")
+    cp.add_argument("--quiet", action="store_true", help="no per-iteration progress lines")
     sh = sub.add_parser("show", help="print a run's summary and regenerate its figures")
     sh.add_argument("run_dir")
     return p
@@ -277,15 +285,64 @@ def _cmd_static(args) -> int:
     return 0 if sol.success else 1
 
 
+def _cmd_compare(args) -> int:
+    """``sinew compare``: solve the dynamic problem (or take --dynamic-run), run static optimisation
+    on its motion, write the comparison; exit 0, 1 if either solve failed, 2 bad input."""
+    import time
+    from pathlib import Path
+
+    from .problem.phases import PhasedSpec, load_spec
+    from .static import build_static, solve_static
+    from .static.compare import load_compare_spec, static_spec_for, write_comparison
+    from .static.results import write_static_run
+
+    t0 = time.perf_counter()
+    spec = load_compare_spec(args.problem, _overrides(args.set))
+    dyn_spec = load_spec(spec.dynamic)
+    if isinstance(dyn_spec, PhasedSpec):
+        raise InputError(f"{spec.file}: dynamic", "a multi-phase problem: compare takes single-phase problems")
+    static_spec_for(spec, dyn_spec.model, ".", check_solution=False)  # bad static keys fail before the long solve
+    if getattr(args, "dynamic_run", None):
+        run_dir = Path(args.dynamic_run)
+    else:
+        code, run_dir = _solve(argparse.Namespace(problem=spec.dynamic, out=args.out, set=[], guess=None,
+                                                  quiet=args.quiet))
+        if code != 0:
+            print("the dynamic problem did not converge: no comparison")
+            return 1
+    t1 = time.perf_counter()
+    sspec = static_spec_for(spec, dyn_spec.model, run_dir)
+    problem = build_static(sspec)
+    if problem.reference_forces is None:
+        raise InputError(f"{spec.file}: dynamic", "the dynamic run has no muscle activations to compare with")
+    sol = solve_static(problem)
+    static_run = write_static_run(sspec, sol, args.out, time.perf_counter() - t1)
+    out = write_comparison(spec, sol, run_dir, static_run, args.out,
+                           {"dynamic_s": t1 - t0, "static_s": time.perf_counter() - t1})
+    info = json.loads((out / "summary.json").read_text())
+    w = info["largest_rms_force_difference"]
+    print(f"static optimisation on the dynamic optimum's motion: {'solved' if sol.success else 'FAILED'}: "
+          f"{sol.status}, {problem.n_frames} frames; largest "
+          f"RMS difference of F/F0 {w['rms_force_difference']:.4f} ({w['muscle']})")
+    print(f"comparison: {out}")
+    return 0 if sol.success else 1
+
+
 def _cmd_solve(args) -> int:
+    kind = _kind(args)
+    if kind in ("static", "compare"):
+        return (_cmd_static if kind == "static" else _cmd_compare)(args)
+    return _solve(args)[0]
+
+
+def _solve(args):
+    """``sinew solve`` of an optimal-control problem: (exit code, run directory)."""
     import time
 
     from .io.results import discard, new_run_dir, write_run
     from .problem.phases import PhasedSpec, load_spec
     from .run import summary
 
-    if _kind(args) == "static":
-        return _cmd_static(args)
     t0 = time.perf_counter()
     spec = load_spec(args.problem, _overrides(args.set))
     phased = isinstance(spec, PhasedSpec)
@@ -302,7 +359,7 @@ def _cmd_solve(args) -> int:
         raise
     times = (f"phases end at {', '.join(f'{s.time[-1]:.4g}' for s in sol.phases)} s" if phased
              else f"final time {sol.time[-1]:.4g} s")
-    return _report(sol, info, out, times)
+    return _report(sol, info, out, times), out
 
 
 def _report(sol, info: dict, out, times: str) -> int:
@@ -388,7 +445,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return {"model": _cmd_model, "solve": _cmd_solve, "check": _cmd_check, "show": _cmd_show,
-                "static": _cmd_static}[args.command](args)
+                "static": _cmd_static, "compare": _cmd_compare}[args.command](args)
     except InputError as exc:
         print(f"sinew: error: {exc}", file=sys.stderr)
         return 2

@@ -25,8 +25,8 @@ MODES = ("implicit", "explicit")
 TOP_KEYS = ("kind", "name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
             "solver", "guess", "parameters", "metrics", "references")
 #: kinds of YAML files (``kind:``; default problem): optimal-control problems (``sinew solve``) and
-#: static optimisation on prescribed motion (``sinew static``, ocp/static)
-KINDS = ("problem", "static")
+#: static optimisation on prescribed motion (``sinew static``) and static vs dynamic (``sinew compare``), ocp/static
+KINDS = ("problem", "static", "compare")
 #: task metric sets for summary.json (``metrics: [jump]``; ocp/analysis/metrics.py)
 METRIC_SETS = ("jump", "gait", "joint_loads")
 

@@ -105,8 +105,9 @@ def _regex(r: Reader, value: Any, key: str) -> str:
     return value
 
 
-def parse_static(data: Mapping, file: str) -> StaticSpec:
-    """A :class:`StaticSpec` from a parsed ``kind: static`` mapping (errors name the file and key)."""
+def parse_static(data: Mapping, file: str, check_solution: bool = True) -> StaticSpec:
+    """A :class:`StaticSpec` from a parsed ``kind: static`` mapping (errors name the file and key);
+    ``check_solution=False`` accepts a ``motion.solution`` that does not exist yet."""
     r = Reader(file)
     data = r.mapping(data, "", TOP_KEYS, required=("model", "motion"))
     if data.get("kind", "static") != "static":
@@ -126,7 +127,7 @@ def parse_static(data: Mapping, file: str) -> StaticSpec:
             m[k] = str(path)
     if "solution" in m:
         path = beside(file, m["solution"])
-        if not (path / "solution.npz").is_file():
+        if check_solution and not (path / "solution.npz").is_file():
             r.fail("motion.solution", f"not a run directory (no solution.npz): {path}")
         if "lowpass_hz" in m:
             r.fail("motion.lowpass_hz", "a solution's motion is smooth already: no filtering")

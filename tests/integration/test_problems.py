@@ -27,6 +27,12 @@ def test_problem_loads_and_builds(path):
     assert text.startswith("# Objective:"), "problem files start with the header comment"
     for word in ("Introduction:", "States:", "Controls:", "Parameters:"):
         assert f"# {word}" in text
+    if yaml.safe_load(text).get("kind") == "compare":  # static vs dynamic: both sides validated
+        from ocp.static.compare import load_compare_spec, static_spec_for
+
+        spec = load_compare_spec(path)
+        static_spec_for(spec, load_spec(spec.dynamic).model, ".", check_solution=False)
+        return
     if yaml.safe_load(text).get("kind") == "static":  # static optimisation (ocp/static)
         from ocp.static import build_static, load_static_spec
 

@@ -243,3 +243,38 @@ def test_static_optimisation_of_a_dynamic_optimum_approaches_it_as_activation_dy
         diff[tau] = np.sqrt(np.mean((sol.activations - pb.reference_activations) ** 2, axis=0))
     assert np.all(diff[0.003] < diff[0.01]) and np.all(diff[0.001] < diff[0.003])
     assert np.all(diff[0.001] < 1e-3) and np.all(diff[0.01] / diff[0.001] > 2.5)  # measured 10× and 2.8×
+
+
+def test_compare_writes_the_static_vs_dynamic_report(tmp_path, capsys):
+    """``sinew compare``: the dynamic problem solved, static optimisation on its motion, and a
+    report; again with --dynamic-run (no second dynamic solve); a typo in the static keys is
+    an input error before any solve."""
+    import json
+
+    model = str(ROOT / "tests/data/models/muscle_pendulum.osim")
+    dynamic = {"name": "swing", "model": model, "dynamics": {"muscles": {"tendon": "rigid"}},
+               "time": {"final": 1.0}, "mesh": {"intervals": 20},
+               "variables": {"/q/theta": {"initial": 0.0, "final": 0.8},
+                             "/qdot/theta": {"bounds": [-20, 20], "initial": 0.0, "final": 0.0}},
+               "goals": {"effort": {"type": "effort"}}, "solver": {"print_level": 0, "tolerance": 1e-8}}
+    _write(tmp_path, dynamic, "swing.yaml")
+    compare = {"kind": "compare", "name": "cmp", "dynamic": "swing.yaml",
+               "static": {"static": {"physiology": True}, "reserves": {"theta": 1.0}, "time": [0.01, 1.0]}}
+    path = _write(tmp_path, compare, "cmp.yaml")
+    assert main(["compare", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    run = next((tmp_path / "out" / "cmp").iterdir())
+    info = json.loads((run / "summary.json").read_text())
+    assert info["kind"] == "compare" and info["success"] and info["static"]["max_equilibrium_error"] < 1e-8
+    assert set(info["per_muscle"]) == {"flexor", "extensor"}
+    # rigid tendons, the model's activation time constants: close, not equal
+    assert 0 < info["largest_rms_force_difference"]["rms_force_difference"] < 0.05
+    assert (run / "report.md").is_file() and (run / "figures" / "forces.png").is_file()
+    assert main(["compare", str(path), "--out", str(tmp_path / "out2"), "--dynamic-run", info["dynamic_run"]]) == 0
+    assert not (tmp_path / "out2" / "swing").exists()  # no second dynamic solve
+    compare["static"]["static"]["exponnent"] = 2
+    bad = _write(tmp_path, compare, "bad.yaml")
+    capsys.readouterr()
+    assert main(["compare", str(bad), "--out", str(tmp_path / "out3")]) == 2
+    err = capsys.readouterr().err
+    assert "static.exponnent" in err and "did you mean 'exponent'" in err
+    assert not (tmp_path / "out3").exists()
