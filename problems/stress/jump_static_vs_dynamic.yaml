@@ -14,5 +14,5 @@ kind: compare
 name: jump_static_vs_dynamic
 dynamic: ../jump/squat_jump_2d.yaml
 static:
-  reserves: {"pelvis_.*": 100.0, lumbar: 150.0}
+  reserves: {"pelvis_.*": 100.0, lumbar: 150.0, ".*_[rl]": 1.0}   # weak leg reserves: only where rigid-tendon muscles fall short
   static: {physiology: true, quantity: activation, exponent: 2}
