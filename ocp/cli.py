@@ -264,25 +264,37 @@ def _cmd_static(args) -> int:
     failure (results written, marked failed), 2 bad input."""
     import time
 
-    from .static import build_static, load_static_spec, solve_static
-    from .static.results import write_static_run
+    from .static import load_static_spec
 
     t0 = time.perf_counter()
-    spec = load_static_spec(args.problem, _overrides(args.set))
+    _, sol, _ = _run_static(load_static_spec(args.problem, _overrides(args.set)), args.out, t0)
+    return 0 if sol.success else 1
+
+
+def _run_static(spec, out_root, t0: float, compare: bool = False):
+    """Build, solve and write a static optimisation, printing its progress: (problem, solution,
+    run directory). With `compare`, the motion must come from a run with muscles."""
+    import time
+
+    from .static import build_static, solve_static
+    from .static.results import write_static_run
+
     problem = build_static(spec)
+    if compare and problem.reference_forces is None:
+        raise InputError(f"{spec.file}: dynamic", "the dynamic run has no muscle activations to compare with")
     s = problem.settings
     print(f"static optimisation {spec.name}: {problem.n_frames} frames, {len(problem.muscle_names)} muscles, "
           f"{len(problem.reserves)} reserves; {s.criterion} criterion on {s.quantity}"
           f"{f', exponent {s.exponent:g}' if s.criterion == 'polynomial' else ''}, physiology "
           f"{'on' if s.physiology else 'off'}", flush=True)
     sol = solve_static(problem)
-    out = write_static_run(spec, sol, args.out, time.perf_counter() - t0)
+    out = write_static_run(spec, sol, out_root, time.perf_counter() - t0)
     word = "solved" if sol.success else "FAILED"
     print(f"{word}: {sol.status} after {sol.iterations} iterations, objective {sol.objective:.6g}; largest "
           f"equilibrium error {sol.equilibrium_error().max():.3g}; solve {sol.solve_time_s:.2f} s, total "
           f"{time.perf_counter() - t0:.2f} s")
     print(f"results: {out}")
-    return 0 if sol.success else 1
+    return problem, sol, out
 
 
 def _cmd_compare(args) -> int:
@@ -292,9 +304,7 @@ def _cmd_compare(args) -> int:
     from pathlib import Path
 
     from .problem.phases import PhasedSpec, load_spec
-    from .static import build_static, solve_static
     from .static.compare import load_compare_spec, static_spec_for, write_comparison
-    from .static.results import write_static_run
 
     t0 = time.perf_counter()
     spec = load_compare_spec(args.problem, _overrides(args.set))
@@ -311,19 +321,11 @@ def _cmd_compare(args) -> int:
             print("the dynamic problem did not converge: no comparison")
             return 1
     t1 = time.perf_counter()
-    sspec = static_spec_for(spec, dyn_spec.model, run_dir)
-    problem = build_static(sspec)
-    if problem.reference_forces is None:
-        raise InputError(f"{spec.file}: dynamic", "the dynamic run has no muscle activations to compare with")
-    sol = solve_static(problem)
-    static_run = write_static_run(sspec, sol, args.out, time.perf_counter() - t1)
+    _, sol, static_run = _run_static(static_spec_for(spec, dyn_spec.model, run_dir), args.out, t1, compare=True)
     out = write_comparison(spec, sol, run_dir, static_run, args.out,
                            {"dynamic_s": t1 - t0, "static_s": time.perf_counter() - t1})
-    info = json.loads((out / "summary.json").read_text())
-    w = info["largest_rms_force_difference"]
-    print(f"static optimisation on the dynamic optimum's motion: {'solved' if sol.success else 'FAILED'}: "
-          f"{sol.status}, {problem.n_frames} frames; largest "
-          f"RMS difference of F/F0 {w['rms_force_difference']:.4f} ({w['muscle']})")
+    w = json.loads((out / "summary.json").read_text())["largest_rms_force_difference"]
+    print(f"largest RMS difference of F/F0, static vs dynamic: {w['rms_force_difference']:.4f} ({w['muscle']})")
     print(f"comparison: {out}")
     return 0 if sol.success else 1
 
