@@ -26,9 +26,7 @@ def output_along(run, sol, name: str) -> np.ndarray:
     """A named model output (``dynamics.output``) at every grid point: (size, n_points)."""
     model = run.problem.model
     names = list(model.state_names), list(model.control_names), list(model.algebraic_names)
-    X = np.array([sol.get(n) for n in names[0]]).reshape(len(names[0]), -1)
-    U = np.array([sol.get(n) for n in names[1]]).reshape(len(names[1]), -1)
-    Z = np.array([sol.get(n) for n in names[2]]).reshape(len(names[2]), -1)
+    X, U, Z = (np.array([sol.get(n) for n in ns]).reshape(len(ns), len(sol.time)) for ns in names)
     values = getattr(sol, "parameters", None) or {}
     P = np.array([values.get(p.name, p.value if p.value is not None else np.nan)
                   for p in getattr(model, "parameters", [])], dtype=float)

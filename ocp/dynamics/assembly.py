@@ -21,6 +21,7 @@ import functools
 import re
 
 import casadi as ca
+import numpy as np
 
 from ..errors import InputError, suggest
 from .actuators import CoordinateActuators, PassiveElements
@@ -29,6 +30,7 @@ from .contact import GroundContact
 from .joint_reactions import JointReactions
 from .loops import LoopClosures
 from .muscles import Muscles
+from .prescribed import Clock, ExternalLoadsComponent, PrescribedSkeleton
 from .skeleton import SkeletonComponent
 
 #: component types a problem may add under ``dynamics.components`` (type name → class with a
@@ -204,10 +206,15 @@ class MusculoskeletalDynamics(Dynamics):
 
         options = options or DynamicsOptions()
         self.mode = options.mode
-        self.skeleton_component = SkeletonComponent(skeleton, options.mode)
+        self.skeleton_component = (_prescribed_skeleton(skeleton, options) if options.motion is not None
+                                   else SkeletonComponent(skeleton, options.mode))
         self._actuators = CoordinateActuators(skeleton, options.actuators, where)
         self._passive = PassiveElements(skeleton, options.passive, where)
         components: list = [self.skeleton_component, self._actuators, self._passive]
+        if options.motion is not None or options.external_loads:
+            components.append(Clock(options.time_span[0], options.time_span))
+        if options.external_loads:
+            components.append(_external_loads(skeleton, options))
         self.has_contact = options.contact and bool(skeleton.spec.contact_spheres)
         if self.has_contact:
             components.append(GroundContact(skeleton))
@@ -255,6 +262,27 @@ def canonical_target(target: str) -> str:
     if m:
         return f"{_TARGET_SECTIONS[m.group(1)]}/{m.group(2)}/{m.group(3).replace('.', '/')}"
     return target
+
+
+def _prescribed_skeleton(skeleton, options):
+    """The PrescribedSkeleton of ``dynamics.motion``, its table covering the problem's time span."""
+    from ..model.kinematics import read_kinematics
+
+    m = options.motion
+    kin = read_kinematics(m.coordinates, skeleton, lowpass_hz=m.lowpass_hz, where=m.where)
+    t0, tf = options.time_span
+    if t0 < kin.time[0] - 1e-9 or tf > kin.time[-1] + 1e-9:
+        raise InputError(m.where, f"the motion covers [{kin.time[0]:g}, {kin.time[-1]:g}] s, not the problem's "
+                                  f"time [{t0:g}, {tf:g}] s")
+    return PrescribedSkeleton(skeleton, kin)
+
+
+def _external_loads(skeleton, options):
+    from ..model.external_loads import read_external_loads
+
+    loads = read_external_loads(options.external_loads, skeleton, where=options.external_loads_where)
+    loads.check_times(np.array(options.time_span), options.external_loads_where)
+    return ExternalLoadsComponent(skeleton, loads)
 
 
 def _extra_component(spec, skeleton):

@@ -132,7 +132,11 @@ class System:
                 start[k] += n
             self._slices[id(comp)] = own
         n = skeleton.n_q
-        self.q, self.v = self.x[:n], self.x[n:2 * n]
+        #: the clock's time (s) if a component declares the state ``/time`` (ocp/dynamics/prescribed.py)
+        names = [v.name for d in declarations for v in d.states]
+        self.time = self.x[names.index("/time")] if "/time" in names else None
+        #: the skeleton's coordinates and speeds: its states, or a prescribed motion's at ``time``
+        self.q, self.v = components[0].positions_and_speeds(self)
         self.a = None
         self.tau = ca.SX.zeros(n)
         self.W = ca.SX.zeros(6, len(skeleton.body_names))

@@ -32,6 +32,12 @@ class SkeletonComponent(Base):
         masses = {f"body/{b.name}/mass": b.mass for b, jid in zip(sk.spec.bodies, sk._body_joint) if jid and b.mass > 0}
         return Declaration(states=tuple(states), algebraics=algebraics, parameter_targets=masses)
 
+    def positions_and_speeds(self, s: System):
+        """``q`` and ``q̇``: the first and second half of the component's states."""
+        n = self.skeleton.n_q
+        x = s.own(self, "states")
+        return x[:n], x[n:2 * n]
+
     def accelerations(self, s: System):
         """The accelerations: the algebraic variables (implicit) or forward dynamics of the forces
         accumulated in ``s.tau`` and ``s.W`` (explicit)."""

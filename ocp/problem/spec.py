@@ -17,7 +17,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..yamlio import Reader, beside, describe, join_key, read_yaml
-from .keys import read_keys
+from .keys import Key, read_keys
 
 SCHEMES = ("trapezoidal", "hermite_simpson", "radau")
 MODES = ("implicit", "explicit")
@@ -235,6 +235,16 @@ class SolverSpec:
 
 
 @dataclass(frozen=True)
+class MotionOptions:
+    """Prescribed kinematics (``dynamics.motion``): a coordinate table (path resolved), its low-pass
+    cut-off (Hz) and the key for error messages."""
+
+    coordinates: str
+    lowpass_hz: float | None = None
+    where: str = ""
+
+
+@dataclass(frozen=True)
 class DynamicsOptions:
     """What drives the model: skeleton mode, actuators, contact, passive elements, parameters,
     muscles and loop closures (the ``dynamics`` and ``parameters`` keys of a problem file)."""
@@ -247,6 +257,13 @@ class DynamicsOptions:
     muscles: MuscleOptions | None = None
     loops: tuple[LoopSpec, ...] = ()
     components: tuple[ComponentSpec, ...] = ()
+    #: prescribed kinematics (the skeleton then has no states; MocoInverse's problem)
+    motion: MotionOptions | None = None
+    #: an OpenSim ExternalLoads .xml (path resolved) and its key
+    external_loads: str | None = None
+    external_loads_where: str = ""
+    #: the problem's time span (s): the clock of time-dependent data runs over it
+    time_span: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -270,6 +287,9 @@ class ProblemSpec:
     muscles: MuscleOptions | None = None
     loops: tuple[LoopSpec, ...] = ()
     components: tuple[ComponentSpec, ...] = ()
+    motion: MotionOptions | None = None
+    external_loads: str | None = None
+    external_loads_where: str = ""
     metrics: tuple[str, ...] = ()  # task metric sets (METRIC_SETS)
     references: dict[str, str] = field(default_factory=dict)  # {coordinates|grf: table path} for figures, resolved
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
@@ -277,7 +297,8 @@ class ProblemSpec:
     @property
     def dynamics(self) -> DynamicsOptions:
         return DynamicsOptions(self.mode, self.actuators, self.contact, self.passive, self.parameters, self.muscles,
-                               self.loops, self.components)
+                               self.loops, self.components, self.motion, self.external_loads,
+                               self.external_loads_where, (self.initial_time, self.final_time[1]))
 
     @property
     def free_final_time(self) -> bool:
@@ -351,7 +372,23 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     if not Path(model).is_absolute() and (Path(file).parent / model).exists():
         model = str(Path(file).parent / model)
     dyn = r.mapping(data.get("dynamics", {}) or {}, "dynamics", ("mode", "actuators", "contact", "passive",
-                                                                  "muscles", "loops", "components"))
+                                                                  "muscles", "loops", "components", "motion",
+                                                                  "external_loads"))
+    motion = None
+    if dyn.get("motion") is not None:
+        mo = read_keys(r, dyn["motion"], "dynamics.motion",
+                       {"coordinates": Key("string", required=True, doc=".mot/.sto, relative to this file"),
+                        "lowpass_hz": Key("number", "Hz", minimum=0.0)}, fixed=())
+        path = beside(file, mo["coordinates"])
+        if not path.is_file():
+            r.fail("dynamics.motion.coordinates", f"file not found: {path}")
+        motion = MotionOptions(str(path), mo.get("lowpass_hz"), r.where("dynamics.motion.coordinates"))
+    loads = None
+    if dyn.get("external_loads") is not None:
+        loads = beside(file, r.name(dyn["external_loads"], "dynamics.external_loads"))
+        if not loads.is_file():
+            r.fail("dynamics.external_loads", f"file not found: {loads}")
+        loads = str(loads)
     components = []
     for cname, c in _named(r, dyn.get("components", {}) or {}, "dynamics.components").items():
         key = f"dynamics.components.{cname}"
@@ -426,6 +463,10 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     tf = _interval(r, t["final"], "time.final", "s")
     if tf[0] <= t0:
         r.fail("time.final", f"final time must exceed the initial time {t0} s, got {list(tf)}")
+    if (motion or loads) and tf[0] != tf[1]:
+        r.fail("time.final", "prescribed motion and external loads are data over time: the final time must be fixed")
+    if motion and dyn.get("mode", "implicit") != "implicit":
+        r.fail("dynamics.mode", "a prescribed motion is implicit (inverse dynamics of the motion)")
     m = r.mapping(data.get("mesh", {}) or {}, "mesh", ("intervals", "scheme", "degree", "refine_from",
                                                                   "density"))
     intervals = m.get("intervals", 50)
@@ -459,7 +500,8 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
                        resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters),
                        muscles=muscles, loops=tuple(loops), components=tuple(components), metrics=tuple(metrics),
-                       references=references)
+                       references=references, motion=motion, external_loads=loads,
+                       external_loads_where=r.where("dynamics.external_loads") if loads else "")
 
 
 def _references(r: Reader, data: Any, file: str) -> dict[str, str]:

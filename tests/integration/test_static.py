@@ -278,3 +278,69 @@ def test_compare_writes_the_static_vs_dynamic_report(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "static.exponnent" in err and "did you mean 'exponent'" in err
     assert not (tmp_path / "out3").exists()
+
+
+def test_muscle_redundancy_approaches_static_optimisation_as_activation_dynamics_vanish(tmp_path):
+    """MocoInverse's problem (``dynamics.motion``, the walk prescribed, its ground reactions,
+    rigid tendons, reserves, min ∫Σe² + Σr²) against static optimisation (p = 2, physiology on)
+    at the same grid times: as the activation time constants shrink the activations converge.
+    Backward Euler (Radau degree 1): trapezoidal collocation rings for time constants far below
+    the mesh interval (measured: it moves away, 0.008 → 0.13)."""
+    base = yaml.safe_load((ROOT / "problems/stress/walk_inverse.yaml").read_text())
+    base["model"] = str(ROOT / "models/opensim/gait10dof18musc.osim")
+    base["dynamics"]["motion"]["coordinates"] = str(DATA / "subject01_walk_IK.mot")
+    base["dynamics"]["external_loads"] = str(DATA / "subject01_walk_grf.xml")
+    base.update(time={"initial": 0.6, "final": 1.0}, mesh={"intervals": 20, "scheme": "radau", "degree": 1},
+                solver={"tolerance": 1e-8, "constraint_tolerance": 1e-8, "print_level": 0})
+    static = load_static_spec(WALK, {"static.physiology": True})
+    worst = {}
+    for tau in (0.01, 0.003, 0.001):
+        base["parameters"] = {"ta": {"target": "muscle/*/activation_time_constant", "value": tau},
+                              "td": {"target": "muscle/*/deactivation_time_constant", "value": tau}}
+        from ocp.problem.spec import load_problem_spec
+        from ocp.run import Run
+
+        run = Run.build(load_problem_spec(_write(tmp_path, base, "inverse.yaml")), print_level=0)
+        sol = run.solve()
+        assert sol.success, sol.status
+        kin = run.problem.model.skeleton_component.kinematics_at(sol.time)
+        so = solve_static(build_static(static, kinematics=kin))
+        assert so.success
+        A = np.column_stack([sol.get(f"/muscle/{m}/activation") for m in so.problem.muscle_names])
+        worst[tau] = np.sqrt(np.mean((A[1:] - so.activations[1:]) ** 2, axis=0)).max()  # Radau repeats point 0
+    assert worst[0.01] > worst[0.003] > worst[0.001]
+    assert worst[0.001] < 0.01 and worst[0.01] / worst[0.001] > 5  # measured 0.061, 0.019, 0.0069
+
+
+def test_prescribed_motion_inputs_and_errors(tmp_path):
+    """The clock runs over the grid; the external-load component gives the readers' wrenches;
+    a free final time, a time span outside the motion, and explicit mode are input errors."""
+    from ocp.errors import InputError
+    from ocp.model.external_loads import read_external_loads
+    from ocp.problem.problem import build_problem
+    from ocp.problem.spec import load_problem_spec
+
+    base = yaml.safe_load((ROOT / "problems/stress/walk_inverse.yaml").read_text())
+    base["model"] = str(ROOT / "models/opensim/gait10dof18musc.osim")
+    base["dynamics"]["motion"]["coordinates"] = str(DATA / "subject01_walk_IK.mot")
+    base["dynamics"]["external_loads"] = str(DATA / "subject01_walk_grf.xml")
+    model = build_problem(load_problem_spec(_write(tmp_path, base, "p.yaml"))).model
+    assert "/time" in model.state_names and not any(n.startswith("/q/") for n in model.state_names)
+    sk = model.skeleton
+    loads = read_external_loads(DATA / "subject01_walk_grf.xml", sk)
+    for time in (0.7, 1.23):  # wrench of the component at (t, q) against the reader's
+        q = model.skeleton_component.kinematics_at([time]).q
+        x = np.zeros(len(model.state_names))
+        x[model.state_names.index("/time")] = time
+        z, u = np.zeros(len(model.algebraic_names)), np.zeros(len(model.control_names))
+        ref = loads.wrenches(sk, np.array([time]), q)[0]
+        got = np.array(model.output("external_load/right/force")(x, z, u, [])).ravel()
+        np.testing.assert_allclose(got, ref[:3, sk.body_names.index("calcn_r")], rtol=1e-12, atol=1e-9)
+    cases = [({"time": {"initial": 0.6, "final": [1.0, 1.2]}}, "time.final", "the final time must be fixed"),
+             ({"time": {"initial": 0.0, "final": 3.0}}, "dynamics.motion.coordinates", "the motion covers"),
+             ({"dynamics": {**base["dynamics"], "mode": "explicit"}}, "dynamics.mode", "prescribed motion is implicit")]
+    for k, (change, key, message) in enumerate(cases):
+        path = _write(tmp_path, {**base, **change}, f"bad{k}.yaml")
+        with pytest.raises(InputError, match=message) as info:
+            build_problem(load_problem_spec(path))
+        assert key in str(info.value) and str(path) in str(info.value)
