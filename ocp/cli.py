@@ -311,7 +311,8 @@ def _cmd_compare(args) -> int:
     dyn_spec = load_spec(spec.dynamic)
     if isinstance(dyn_spec, PhasedSpec):
         raise InputError(f"{spec.file}: dynamic", "a multi-phase problem: compare takes single-phase problems")
-    static_spec_for(spec, dyn_spec.model, ".", check_solution=False)  # bad static keys fail before the long solve
+    loads = dyn_spec.external_loads
+    static_spec_for(spec, dyn_spec.model, ".", False, loads)  # bad static keys fail before the long solve
     if getattr(args, "dynamic_run", None):
         run_dir = Path(args.dynamic_run)
     else:
@@ -321,7 +322,8 @@ def _cmd_compare(args) -> int:
             print("the dynamic problem did not converge: no comparison")
             return 1
     t1 = time.perf_counter()
-    _, sol, static_run = _run_static(static_spec_for(spec, dyn_spec.model, run_dir), args.out, t1, compare=True)
+    _, sol, static_run = _run_static(static_spec_for(spec, dyn_spec.model, run_dir, True, loads), args.out, t1,
+                                     compare=True)
     out = write_comparison(spec, sol, run_dir, static_run, args.out,
                            {"dynamic_s": t1 - t0, "static_s": time.perf_counter() - t1})
     w = json.loads((out / "summary.json").read_text())["largest_rms_force_difference"]

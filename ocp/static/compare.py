@@ -68,13 +68,17 @@ def load_compare_spec(path: str | Path, overrides: Mapping[str, Any] | None = No
     return parse_compare(read_problem_data(path, overrides), str(path))
 
 
-def static_spec_for(spec: CompareSpec, model: str, run_dir: str | Path, check_solution: bool = True):
+def static_spec_for(spec: CompareSpec, model: str, run_dir: str | Path, check_solution: bool = True,
+                    external_loads: str | None = None):
     """The :class:`~ocp.static.spec.StaticSpec` of the static side: the dynamic problem's model,
-    the dynamic run's motion (``motion.solution``), and the compare file's ``static`` keys (errors
-    name the compare file)."""
+    the dynamic run's motion (``motion.solution``) and, if the dynamic problem applies an
+    ExternalLoads file, the same loads; and the compare file's ``static`` keys (errors name the
+    compare file)."""
     from .spec import parse_static
 
     motion: dict[str, Any] = {"solution": str(Path(run_dir).resolve())}
+    if external_loads:
+        motion["external_loads"] = str(Path(external_loads).resolve())
     if spec.window is not None:
         motion["time"] = list(spec.window)
     data = {"kind": "static", "name": f"{spec.name}_static", "model": model, "motion": motion, **spec.static}
