@@ -161,23 +161,9 @@ def _guess(run, path: str):
 
 
 def _table_guess(run, path):
-    import numpy as np
+    from .guess import from_table
 
-    from .io.sto import read_sto, variable_columns
-    from .trajectory import Trajectory
-
-    time, cols, header = read_sto(path)
-    lay = run.nlp.layout
-    names = [*lay.state_names, *lay.control_names, *lay.algebraic_names]
-    found = variable_columns(names, cols, header, run.problem.model.skeleton.spec)
-    if not found:
-        raise InputError(str(path), "no table column matches a variable of the problem (expected sinew names, "
-                                    "OpenSim state paths or coordinate names)")
-
-    def stack(group):
-        return np.array([found.get(n, np.zeros_like(time)) for n in group]).reshape(len(group), len(time))
-    return Trajectory(time, lay.state_names, stack(lay.state_names), lay.control_names, stack(lay.control_names),
-                      lay.algebraic_names, stack(lay.algebraic_names))
+    return from_table(run.problem, run.nlp, path)
 
 
 def _phased_warm(run, path: str):

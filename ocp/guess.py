@@ -135,3 +135,34 @@ def to_w(traj: Trajectory, nlp) -> np.ndarray:
     U = rows(lay.control_names, t.control_names, t.controls, lay.n_u_points, first_u)
     Z = rows(lay.algebraic_names, t.algebraic_names, t.algebraics, lay.n_u_points, first_u)
     return lay.pack(X, U, Z, tf if lay.tf_index is not None else None)
+
+
+def from_table(problem, nlp, path) -> Trajectory:
+    """A guess from a table's columns (sinew names, OpenSim state paths or coordinate names;
+    degrees converted). A table that spans the problem's time window is cut to it (by absolute
+    time); speeds (and accelerations) it lacks are the time derivatives of its coordinates; a
+    clock state ``/time`` is the time itself; other variables are 0."""
+    from .errors import InputError
+    from .io.sto import read_sto, variable_columns
+
+    time, cols, header = read_sto(path)
+    lay = nlp.layout
+    names = [*lay.state_names, *lay.control_names, *lay.algebraic_names]
+    found = variable_columns(names, cols, header, problem.model.skeleton.spec)
+    if not found:
+        raise InputError(str(path), "no table column matches a variable of the problem (expected sinew names, "
+                                    "OpenSim state paths or coordinate names)")
+    t0, tf = problem.spec.initial_time, problem.spec.final_time[1]
+    if time[0] <= t0 and time[-1] >= tf and (time[0] < t0 or time[-1] > tf):  # cut to the window
+        window = np.concatenate([[t0], time[(time > t0) & (time < tf)], [tf]])
+        found = {n: np.interp(window, time, v) for n, v in found.items()}
+        time = window
+    if "/time" in lay.state_names and "/time" not in found:
+        found["/time"] = time
+
+    def stack(group):
+        return np.array([found.get(n, np.zeros_like(time)) for n in group]).reshape(len(group), len(time))
+    X, Z = stack(lay.state_names), stack(lay.algebraic_names)
+    if not any(n.startswith("/qdot/") for n in found):
+        _speeds_from_coordinates(problem.model.skeleton, time, lay.state_names, X, lay.algebraic_names, Z)
+    return Trajectory(time, lay.state_names, X, lay.control_names, stack(lay.control_names), lay.algebraic_names, Z)

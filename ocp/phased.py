@@ -46,6 +46,8 @@ class Phase:
     def default_guess(self, settings: dict | None = None) -> Trajectory:
         """The phase's automatic guess, or the one `settings` (a ``guess:`` mapping) describes."""
         settings = self.problem.spec.guess if settings is None else settings
+        if settings.get("type") == "table":
+            return guesses.from_table(self.problem, self.nlp, settings["file"])
         return guesses.from_bounds(self.problem, self.nlp, linear=settings.get("type", "linear") == "linear",
                                    settings=settings)
 

@@ -524,11 +524,18 @@ START_KEYS = ("final_time", "initial", "final", "via", "values", "speeds", "grou
 def _guess(r: Reader, data: Any, at: str = "guess", keys: tuple[str, ...] | None = None) -> dict:
     """The ``guess:`` mapping, validated (docs/problem_yaml.md, "Guesses"); `at`: its key in the
     file (a ``guess.starts`` entry is validated as ``guess.starts.<name>``)."""
-    keys = keys or ("type", "from", "final_time", "initial", "final", "via", "values", "speeds",
+    keys = keys or ("type", "from", "file", "final_time", "initial", "final", "via", "values", "speeds",
                      "ground_contact", "starts")
     g = dict(r.mapping(data, at, keys))
-    if g.get("type", "linear") not in ("bounds", "linear", "run"):
-        r.fail(f"{at}.type", f"expected bounds, linear or run, got {describe(g.get('type'))}")
+    if g.get("type", "linear") not in ("bounds", "linear", "run", "table"):
+        r.fail(f"{at}.type", f"expected bounds, linear, run or table, got {describe(g.get('type'))}")
+    if (g.get("type") == "table") != ("file" in g):
+        r.fail(f"{at}.file" if "file" in g else f"{at}.type", "a table guess is type: table with file: a .sto/.mot")
+    if "file" in g:
+        path = beside(r.file, r.name(g["file"], f"{at}.file"))
+        if not path.is_file():
+            r.fail(f"{at}.file", f"file not found: {path}")
+        g["file"] = str(path)
     if "final_time" in g:
         g["final_time"] = r.number(g["final_time"], f"{at}.final_time", "s", positive=True)
     for key in ("initial", "final", "values"):

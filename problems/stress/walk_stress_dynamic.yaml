@@ -6,9 +6,8 @@
 #   ExternalLoads of subject01_walk_grf.xml at the clock's time. Pelvis residuals (optimal force
 #   100 N or N m) absorb what the measured loads and kinematics do not balance; leg reserves have
 #   optimal force 1 N m; the lumbar joint has no muscles (optimal force 100 N m). Trapezoidal,
-#   65 intervals (0.02 s). Solve from the IK table: `sinew solve problems/stress/walk_stress_dynamic.yaml
-#   --guess models/opensim/data/subject01_walk_IK.mot`. The dynamic side of the walk's static vs
-#   dynamic comparison (docs/static_vs_dynamic.md).
+#   65 intervals (0.02 s). Guess: the IK table (speeds its derivatives). The dynamic side of
+#   the walk's static vs dynamic comparison (docs/static_vs_dynamic.md).
 # States: /q/<coordinate>, /qdot/<coordinate>, /muscle/<m>/activation, /time (s, the clock).
 # Controls: /control/<m>/excitation, /control/<coordinate> (reserves and residuals).
 # Parameters: none.
@@ -30,4 +29,5 @@ goals:
           weight: 1000.0, weights: {"/q/.*": 1.0}}
   stress: {type: integral, output: muscle_norm_forces, exponent: 2}
   reserves: {type: effort, controls: "/control/[^/]+"}
+guess: {type: table, file: ../../models/opensim/data/subject01_walk_IK.mot}
 solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 2000}

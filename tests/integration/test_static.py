@@ -344,3 +344,45 @@ def test_prescribed_motion_inputs_and_errors(tmp_path):
         with pytest.raises(InputError, match=message) as info:
             build_problem(load_problem_spec(path))
         assert key in str(info.value) and str(path) in str(info.value)
+
+
+def test_dynamic_stress_minimisation_tracks_the_walk_and_agrees_with_static(tmp_path):
+    """walk_stress_dynamic.yaml on 0.6–1.2 s (30 intervals): min ∫Σ(F/F0)² + reserves with full
+    dynamics, tracking the IK under the measured loads, from the IK table (cut to the window,
+    speeds its derivatives, the clock its time). It tracks to < 0.5° RMS, and static optimisation
+    on its motion with the same loads (walk_static_vs_dynamic.yaml's settings) gives the same
+    muscle forces to 0.03 of F0 RMS."""
+    import json
+
+    from ocp.guess import from_table
+    from ocp.model.kinematics import read_kinematics
+    from ocp.problem.spec import load_problem_spec
+    from ocp.run import Run
+    from ocp.trajectory import Trajectory
+
+    data = yaml.safe_load((ROOT / "problems/stress/walk_stress_dynamic.yaml").read_text())
+    data["model"] = str(ROOT / "models/opensim/gait10dof18musc.osim")
+    data["dynamics"]["external_loads"] = str(DATA / "subject01_walk_grf.xml")
+    data["goals"]["track"]["file"] = str(DATA / "subject01_walk_IK.mot")
+    data["guess"]["file"] = str(DATA / "subject01_walk_IK.mot")
+    data.update(time={"initial": 0.6, "final": 1.2}, mesh={"intervals": 30, "scheme": "trapezoidal"})
+    path = _write(tmp_path, data, "dynamic.yaml")
+    run = Run.build(load_problem_spec(path), print_level=0)
+    guess = from_table(run.problem, run.nlp, DATA / "subject01_walk_IK.mot")
+    assert guess.time[0] == 0.6 and guess.time[-1] == 1.2
+    np.testing.assert_allclose(guess.get("/time"), guess.time)
+    assert np.abs(guess.get("/qdot/knee_angle_r")).max() > 1.0  # speeds from the coordinates, not zeros
+    assert main(["solve", str(path), "--out", str(tmp_path / "runs"), "--quiet"]) == 0
+    dynamic_run = next((tmp_path / "runs" / "walk_stress_dynamic").iterdir())
+    sol = Trajectory.from_npz(dynamic_run / "solution.npz")
+    kin = read_kinematics(DATA / "subject01_walk_IK.mot", run.problem.model.skeleton, lowpass_hz=6)
+    for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_l"):
+        ref = np.interp(sol.time, kin.time, kin.q[:, kin.coordinate_names.index(c)])
+        assert np.sqrt(np.mean((sol.get(f"/q/{c}") - ref) ** 2)) < np.deg2rad(0.5), c
+    compare = yaml.safe_load((ROOT / "problems/stress/walk_static_vs_dynamic.yaml").read_text())
+    compare["dynamic"] = str(path)
+    cpath = _write(tmp_path, compare, "compare.yaml")
+    assert main(["compare", str(cpath), "--out", str(tmp_path / "cmp"), "--dynamic-run", str(dynamic_run)]) == 0
+    info = json.loads(next((tmp_path / "cmp" / "walk_static_vs_dynamic").iterdir()).joinpath("summary.json")
+                      .read_text())
+    assert info["largest_rms_force_difference"]["rms_force_difference"] < 0.03  # full window measured 0.0094
