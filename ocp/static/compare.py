@@ -15,7 +15,8 @@
 Anderson & Pandy (2001) asked this of walking: solve a dynamic optimisation, run static
 optimisation on its motion and compare the muscle forces. ``sinew compare`` writes a run
 directory with ``summary.json`` (both runs' objectives, times, per-muscle RMS and peak
-differences of F/F0 and activation), ``report.md`` and ``figures/forces.png``; the dynamic and
+differences of F/F0 and activation, hip, knee and ankle contact forces in body weights),
+``report.md`` and ``figures/forces.png``; the dynamic and
 static runs are written as usual and named in it.
 """
 from __future__ import annotations
@@ -97,6 +98,35 @@ def comparison(sol) -> dict:
                                      rms(sol.activations - pb.reference_activations))}
 
 
+#: joints whose contact forces a comparison reports (those the model has)
+CONTACT_JOINTS = ("hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l")
+
+
+def joint_contact_forces(sol) -> dict[str, dict[str, np.ndarray]]:
+    """{joint: {"static", "dynamic": |force| per frame (body weights)}}: the load through each
+    joint of :data:`CONTACT_JOINTS` with the muscles along their paths
+    (:func:`ocp.model.joint_loads.joint_reaction_function`), from the static and the dynamic
+    muscle forces on the same motion and external loads."""
+    from ..model.joint_loads import joint_reaction_function
+
+    pb = sol.problem
+    sk, d = pb.skeleton, pb.data
+    joints = [j for j in CONTACT_JOINTS if j in {jj.name for jj in sk.spec.joints}]
+    if not joints:
+        return {}
+    N = pb.n_frames
+    f = joint_reaction_function(sk, pb.paths, joints, name="compare_joint_reactions").map(N)
+    W = np.hstack(list(d.wrenches))
+    weight = sk.spec.total_mass * float(np.linalg.norm(sk.spec.gravity))
+    out: dict[str, dict[str, np.ndarray]] = {j: {} for j in joints}
+    for key, forces in (("static", sol.forces), ("dynamic", pb.reference_forces)):
+        # the map stacks each frame's 3 × n_joints block: column k n_joints + j is joint j at frame k
+        F = np.asarray(f(d.q.T, d.qdot.T, d.qddot.T, forces.T, W)[0]).reshape(3, len(joints), N, order="F")
+        for k, j in enumerate(joints):
+            out[j][key] = np.linalg.norm(F[:, k, :], axis=0) / weight
+    return out
+
+
 def _figure(sol, path: Path, title: str) -> None:
     import matplotlib
 
@@ -132,6 +162,7 @@ def write_comparison(spec: CompareSpec, sol, dynamic_run: Path, static_run: Path
 
     dyn = json.loads((Path(dynamic_run) / "summary.json").read_text())
     per_muscle = comparison(sol)
+    contact = joint_contact_forces(sol)
     worst = max(per_muscle, key=lambda m: per_muscle[m]["rms_force_difference"])
     summary = {"problem": spec.name, "kind": "compare", "success": bool(sol.success),
                "dynamic_run": str(dynamic_run), "static_run": str(static_run),
@@ -140,6 +171,9 @@ def write_comparison(spec: CompareSpec, sol, dynamic_run: Path, static_run: Path
                           "n_frames": sol.problem.n_frames, "max_equilibrium_error":
                               float(sol.equilibrium_error().max())},
                "times_s": dict(times), "per_muscle": per_muscle,
+               "joint_contact_bw": {j: {"peak_static": float(v["static"].max()), "peak_dynamic": float(v["dynamic"].max()),
+                                        "rms_difference": float(np.sqrt(np.mean((v["static"] - v["dynamic"]) ** 2)))}
+                                    for j, v in contact.items()},
                "largest_rms_force_difference": {"muscle": worst, **per_muscle[worst]}}
     tmp, final = new_run_dir(root, spec.name)
     try:
@@ -158,6 +192,11 @@ def write_comparison(spec: CompareSpec, sol, dynamic_run: Path, static_run: Path
                  "|---|---|---|---|---|"]
         lines += [f"| {m} | {v['rms_force_difference']:.4f} | {v['peak_force_static']:.3f} | "
                   f"{v['peak_force_dynamic']:.3f} | {v['rms_activation_difference']:.4f} |" for m, v in per_muscle.items()]
+        if contact:
+            lines += ["", "Joint contact forces (muscles along their paths, body weights):", "",
+                      "| joint | peak static | peak dynamic | RMS difference |", "|---|---|---|---|"]
+            lines += [f"| {j} | {v['peak_static']:.2f} | {v['peak_dynamic']:.2f} | {v['rms_difference']:.3f} |"
+                      for j, v in summary["joint_contact_bw"].items()]
         lines += ["", "![forces](figures/forces.png)", ""]
         (tmp / "report.md").write_text("\n".join(lines))
         return move_into_place(tmp, final)

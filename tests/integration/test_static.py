@@ -386,3 +386,17 @@ def test_dynamic_stress_minimisation_tracks_the_walk_and_agrees_with_static(tmp_
     info = json.loads(next((tmp_path / "cmp" / "walk_static_vs_dynamic").iterdir()).joinpath("summary.json")
                       .read_text())
     assert info["largest_rms_force_difference"]["rms_force_difference"] < 0.03  # full window measured 0.0094
+    # the comparison's joint contact forces from the dynamic muscle forces are the dynamic
+    # model's own joint-reaction outputs along its solution
+    from ocp.analysis.metrics import output_along
+    from ocp.static.compare import joint_contact_forces, load_compare_spec, static_spec_for
+
+    cspec = load_compare_spec(cpath)
+    so = solve_static(build_static(static_spec_for(cspec, data["model"], dynamic_run, True,
+                                                   data["dynamics"]["external_loads"])))
+    contact = joint_contact_forces(so)
+    weight = run.problem.model.skeleton.spec.total_mass * 9.80665
+    for j in ("hip_r", "knee_l"):
+        own = np.linalg.norm(output_along(run, sol, f"joint_reaction/{j}/force"), axis=0) / weight
+        np.testing.assert_allclose(contact[j]["dynamic"], own, rtol=1e-6, atol=1e-6)
+        assert own.max() > 1.5  # body weights: a loaded joint
