@@ -13,15 +13,15 @@ ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.slow
 
 
-@pytest.mark.xfail(strict=True, reason="pelvis_tx RMS is 99.8 mm, above the 80 mm bound, on main before the issue 17 "
-                                      "refactoring too (same value to 1e-16): the tracking optimum from the reference "
-                                      "guess moved since the bound was set; left for the gait issue (18) to explain")
 def test_gait_tracking_coarse_mesh():
     """problems/gait/track_2d.yaml at 25 intervals from the reference as guess. With the GRF goal
     on Moco's scale (weight 1/(m g)) the measured pelvis_tx RMS is 65 mm: the optimum walks
     slower than the reference, and Moco's optimum of the same problem at 50 intervals is within
     1.5 mm RMS of sinew's (bench/gait_vs_moco.py), so this is the problem's answer; the bound
-    for translations is 0.08 m (it was 0.06 m with the GRF weight 1, measured 42 mm)."""
+    for translations is 0.08 m (it was 0.06 m with the GRF weight 1, measured 42 mm). The table
+    has coordinates only: the guess's speeds are their time derivatives (with zero speeds the
+    solve ended in another local optimum, objective 0.8439 and pelvis_tx RMS 99.8 mm, instead of
+    0.8141 and 64.6 mm, measured 2026-12-22)."""
     from ocp.cli import _table_guess
     from ocp.io.sto import read_sto
 
