@@ -74,7 +74,8 @@ class StaticProblem:
         return out
 
 
-def motion_data(skeleton, paths, muscles, kinematics, wrenches: np.ndarray, physiology: bool) -> MotionData:
+def motion_data(skeleton, paths, muscles, kinematics, wrenches: np.ndarray, physiology: bool,
+                passive: bool = True) -> MotionData:
     """Inverse dynamics, moment arms and muscle force coefficients at every frame (mapped Functions)."""
     N, n = kinematics.n_frames, skeleton.n_q
     Q, V, Acc = kinematics.q.T, kinematics.qdot.T, kinematics.qddot.T
@@ -89,11 +90,11 @@ def motion_data(skeleton, paths, muscles, kinematics, wrenches: np.ndarray, phys
         f = muscles.rigid_force.map(N)
         one = np.asarray(f(np.ones_like(L), L, speed)[0])   # tendon force at activation 1
         zero = np.asarray(f(np.zeros_like(L), L, speed)[0])
-        per_activation, passive = (one - zero).T, zero.T
+        per_activation, at_zero = (one - zero).T, zero.T * (1.0 if passive else 0.0)
     else:
-        per_activation, passive = np.tile(F0, (N, 1)), np.zeros((N, len(F0)))
+        per_activation, at_zero = np.tile(F0, (N, 1)), np.zeros((N, len(F0)))
     return MotionData(kinematics.time, kinematics.q, kinematics.qdot, kinematics.qddot, tau, R,
-                      per_activation, passive, wrenches)
+                      per_activation, at_zero, wrenches)
 
 
 def build_static(spec: StaticSpec, kinematics=None) -> StaticProblem:
@@ -142,7 +143,7 @@ def build_static(spec: StaticSpec, kinematics=None) -> StaticProblem:
         if not any(re.fullmatch(pattern, c) for c in skeleton.coordinate_names):
             raise InputError(f"{spec.file}: reserves.{pattern}", "matches no coordinate of the model; coordinates: "
                                                                  + ", ".join(skeleton.coordinate_names))
-    data = motion_data(skeleton, paths, muscles, kin, W, spec.settings.physiology)
+    data = motion_data(skeleton, paths, muscles, kin, W, spec.settings.physiology, spec.settings.passive)
     names = tuple(m.name for m in specs)
     forces, acts = run_muscle_forces(run, names, paths, muscles, kin) if run is not None else (None, None)
     return StaticProblem(spec.name, skeleton, names, np.asarray(muscles.params.max_isometric_force, dtype=float),

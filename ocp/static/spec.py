@@ -18,6 +18,7 @@
       quantity: activation          # x = activation a, or stress F/F0
       exponent: 2                   # p >= 1 (polynomial)
       physiology: false             # false: F = a F0; true: rigid tendon, force–length–velocity and passive force
+      passive: true                 # with physiology: the passive fibre force too (OpenSim's tool omits it)
       activation_bounds: [0.01, 1.0]
       weights: {}                   # muscle regex: weight w (default 1)
     solver: {tolerance: 1.0e-10, max_iterations: 1000, print_level: 0}
@@ -47,6 +48,8 @@ STATIC_KEYS = {"criterion": Key("choice", default="polynomial", choices=("polyno
                "quantity": Key("choice", default="activation", choices=("activation", "stress")),
                "exponent": Key("number", default=2.0, minimum=1.0),
                "physiology": Key("boolean", default=False, doc="rigid-tendon force–length–velocity"),
+               "passive": Key("boolean", default=True, doc="with physiology: include passive fibre force "
+                                                           "(OpenSim's tool leaves it out)"),
                "activation_bounds": Key("interval", default=(0.01, 1.0)),
                "weights": Key("mapping", default={}, doc="{muscle regex: weight}")}
 SOLVER_KEYS = {"tolerance": Key("number", default=1e-10, minimum=0.0),
@@ -78,6 +81,7 @@ class StaticSettings:
     exponent: float = 2.0
     physiology: bool = False
     activation_bounds: tuple[float, float] = (0.01, 1.0)
+    passive: bool = True
     weights: Mapping[str, float] = field(default_factory=dict)
 
 
@@ -145,7 +149,9 @@ def parse_static(data: Mapping, file: str, check_solution: bool = True) -> Stati
     lo, hi = s["activation_bounds"]
     if not 0 <= lo < hi <= 1:
         r.fail("static.activation_bounds", f"expected 0 <= lower < upper <= 1, got [{lo}, {hi}]")
-    settings = StaticSettings(s["criterion"], s["quantity"], s["exponent"], s["physiology"], (lo, hi), weights)
+    settings = StaticSettings(criterion=s["criterion"], quantity=s["quantity"], exponent=s["exponent"],
+                              physiology=s["physiology"], activation_bounds=(lo, hi), weights=weights,
+                              passive=s["passive"])
     solver = read_keys(r, data.get("solver", {}) or {}, "solver", SOLVER_KEYS, fixed=())
     return StaticSpec(name, file, model, motion, include, reserves, settings, solver, dict(data))
 

@@ -164,13 +164,16 @@ OPENSIM_TOLERANCE = 1e-5  # OpenSim's convergence criterion; at 1e-8 its optimiz
 #                           solution at every frame and stops further from the optimum
 
 
+def _opensim_request(physiology: bool) -> dict:
+    return {"model": str(ROOT / "models/opensim/gait10dof18musc.osim"),
+            "coordinates": str(DATA / "subject01_walk_IK.mot"),
+            "external_loads": str(DATA / "subject01_walk_grf.xml"), "lowpass_hz": 6.0, "time": [0.6, 1.9],
+            "physiology": physiology, "tolerance": OPENSIM_TOLERANCE, "reserve_optimal_force": 1.0}
+
+
 @pytest.fixture(scope="module")
 def opensim_so():
-    request = {"model": str(ROOT / "models/opensim/gait10dof18musc.osim"),
-               "coordinates": str(DATA / "subject01_walk_IK.mot"),
-               "external_loads": str(DATA / "subject01_walk_grf.xml"), "lowpass_hz": 6.0, "time": [0.6, 1.9],
-               "physiology": False, "tolerance": OPENSIM_TOLERANCE, "reserve_optimal_force": 1.0}
-    return opensim_json(OPENSIM_SCRIPT, request, timeout=600)
+    return opensim_json(OPENSIM_SCRIPT, _opensim_request(False), timeout=600)
 
 
 def _opensim_kinematics(answer, names):
@@ -212,6 +215,27 @@ def test_static_optimisation_matches_opensim_without_physiology(opensim_so):
     assert np.sqrt(np.mean((sol.reserve_controls - E) ** 2, axis=0)).max() < 1e-2  # pelvis residuals (N)
     own = solve_static(build_static(spec))  # sinew's own kinematics pipeline
     assert np.sqrt(np.mean((own.activations - A) ** 2, axis=0)).max() < 1e-3
+
+
+@needs_opensim
+def test_static_optimisation_against_opensim_with_physiology():
+    """use_muscle_physiology = true: OpenSim's force per activation is the Millard curves'
+    F0·fl·fv·cos α and it leaves passive fibre force out; sinew's are De Groote's curves. With
+    passive force left out as well (static.passive: false) the activations differ by at most
+    0.025 RMS per muscle (measured; the curve families); with it, by up to 0.19 (bifemsh, gastroc:
+    muscles working at long fibre lengths, where passive force carries part of the moment)."""
+    answer = opensim_json(OPENSIM_SCRIPT, _opensim_request(True), timeout=600)
+    spec = load_static_spec(WALK, {"static.physiology": True, "static.passive": False})
+    names = build_static(spec).skeleton.coordinate_names
+    kin = _opensim_kinematics(answer, names)
+    pb = build_static(spec, kinematics=kin)
+    sol = solve_static(pb)
+    assert sol.success and sol.equilibrium_error().max() < 1e-8
+    A = np.column_stack([answer["activations"][m] for m in pb.muscle_names])
+    rms = np.sqrt(np.mean((sol.activations - A) ** 2, axis=0))
+    assert rms.max() < 0.04, dict(zip(pb.muscle_names, rms))
+    with_passive = solve_static(build_static(load_static_spec(WALK, {"static.physiology": True}), kinematics=kin))
+    assert np.sqrt(np.mean((with_passive.activations - A) ** 2, axis=0)).max() > 0.1  # the passive force matters
 
 
 def test_static_optimisation_of_a_dynamic_optimum_approaches_it_as_activation_dynamics_vanish(tmp_path):
