@@ -80,6 +80,9 @@ def _cmd_check(args) -> int:
     from .problem.problem import build_problem
     from .transcription import transcribe
 
+    kind = _kind(args)
+    if kind in ("static", "compare"):
+        return _check_static(args, kind)
     spec = load_spec(args.problem, _overrides(args.set))
     if isinstance(spec, PhasedSpec):
         from .run import Run
@@ -104,6 +107,29 @@ def _cmd_check(args) -> int:
             if COMMON_PARAMETER_KEYS.get(k, "any") in ("any", g.params.get("mode", GOALS.types[g.type].default_mode))]
     if keys:
         print("goal parameter targets: " + ", ".join(keys))
+    return 0
+
+
+def _check_static(args, kind: str) -> int:
+    """``sinew check`` of a static or compare file: validate it (and build the static problem's
+    frames; for a compare file, its dynamic problem's spec and the static keys)."""
+    from .problem.phases import load_spec
+    from .static import build_static, load_static_spec
+    from .static.compare import load_compare_spec, static_spec_for
+
+    if kind == "compare":
+        spec = load_compare_spec(args.problem, _overrides(args.set))
+        dyn = load_spec(spec.dynamic)
+        static_spec_for(spec, dyn.model, ".", False, getattr(dyn, "external_loads", None))
+        print(f"compare {spec.name} ({spec.file}): dynamic problem {spec.dynamic}, then static optimisation on its "
+              f"motion; valid")
+        return 0
+    spec = load_static_spec(args.problem, _overrides(args.set))
+    pb = build_static(spec)
+    s = pb.settings
+    print(f"static {spec.name} ({spec.file}): {pb.n_frames} frames ({pb.data.time[0]:g}–{pb.data.time[-1]:g} s), "
+          f"{len(pb.muscle_names)} muscles, {len(pb.reserves)} reserves ({', '.join(c for c, _ in pb.reserves)}); "
+          f"{s.criterion} on {s.quantity}, physiology {'on' if s.physiology else 'off'}")
     return 0
 
 

@@ -362,11 +362,11 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     """A validated problem from a parsed mapping; ``prefix`` is its key path in the file (a phase
     of a multi-phase problem), used in error messages."""
     r = Reader(file, prefix)
-    data = r.mapping(data, "", TOP_KEYS, required=("model", "time"))
-    if data.get("kind", "problem") != "problem":
+    if isinstance(data, Mapping) and data.get("kind", "problem") != "problem":
         r.fail("kind", f"a {data['kind']!r} file is not an optimal-control problem: run it with `sinew "
                        f"{data['kind']}`" if data["kind"] in KINDS else f"expected one of {', '.join(KINDS)}, "
                                                                           f"got {describe(data['kind'])}")
+    data = r.mapping(data, "", TOP_KEYS, required=("model", "time"))
     name = r.name(data.get("name", Path(file).stem), "name")
     model = r.name(data["model"], "model")
     if not Path(model).is_absolute() and (Path(file).parent / model).exists():
