@@ -71,6 +71,8 @@ def from_bounds(problem, nlp, linear: bool = False, settings: dict | None = None
         _on_ground(problem.model.skeleton, lay.state_names, X, g["ground_contact"])
     if g.get("speeds") == "from_coordinates":
         _speeds_from_coordinates(problem.model.skeleton, time, lay.state_names, X, lay.algebraic_names, Z)
+    if "/time" in lay.state_names:  # a clock (ocp/dynamics/prescribed.py) is the time itself
+        X[lay.state_names.index("/time")] = time
     return Trajectory(time, lay.state_names, X, lay.control_names, U, lay.algebraic_names, Z)
 
 

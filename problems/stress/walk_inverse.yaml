@@ -21,4 +21,4 @@ time: {initial: 0.6, final: 1.9}
 mesh: {intervals: 65, scheme: trapezoidal}
 goals:
   effort: {type: effort}
-solver: {tolerance: 1.0e-6, constraint_tolerance: 1.0e-6, max_iterations: 1000}
+solver: {tolerance: 1.0e-6, constraint_tolerance: 1.0e-6, max_iterations: 1000, compile: true}   # per-point derivatives as C, compiled once
