@@ -17,7 +17,7 @@ derivatives compiled and cached by the first) against Moco's
 ``MocoInverse.solve()``; each process's total wall time for information. Activation differences:
 RMS per muscle at Moco's mesh times (sinew interpolated linearly), the largest over the muscles.
 
-Usage: python bench/inverse_vs_moco.py [--out bench/inverse_vs_moco.json]
+Usage: python bench/inverse_vs_moco.py [--out bench/inverse_vs_moco.json] [--sinew-set KEY=VALUE ...]
 """
 from __future__ import annotations
 
@@ -36,11 +36,13 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "models/opensim/data"
 
 
-def run_sinew(out: Path, tolerance: float) -> dict:
+def run_sinew(out: Path, tolerance: float, extra: list[str] = ()) -> dict:
     t0 = time.perf_counter()
+    sets = [x for item in extra for x in ("--set", item)]
     r = subprocess.run([sys.executable, "-m", "ocp", "solve", str(ROOT / "problems/stress/walk_inverse.yaml"), "--out",
                         str(out), "--quiet", "--set", f"solver.tolerance={tolerance}",
-                        "--set", f"solver.constraint_tolerance={tolerance}"], capture_output=True, text=True, check=True)
+                        "--set", f"solver.constraint_tolerance={tolerance}", *sets], capture_output=True, text=True,
+                       check=True)
     total = time.perf_counter() - t0
     run = Path(r.stdout.strip().splitlines()[-1].split("results: ")[1])
     info = json.loads((run / "summary.json").read_text())
@@ -70,10 +72,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=str(ROOT / "bench" / "inverse_vs_moco.json"))
     ap.add_argument("--tolerance", type=float, default=1e-3)
+    ap.add_argument("--sinew-set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                    help="also set this in sinew's problem (e.g. a muscle property as a parameter)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:  # the first run fills the compile cache (compile: true)
-        first = run_sinew(Path(tmp), args.tolerance)
-        sinew = run_sinew(Path(tmp), args.tolerance)
+        first = run_sinew(Path(tmp), args.tolerance, args.sinew_set)
+        sinew = run_sinew(Path(tmp), args.tolerance, args.sinew_set)
     print(f"sinew's first run (compiling its derivatives if the cache is empty): {first['wall_time_s']:.2f} s")
     moco = run_moco(args.tolerance)
     t = np.asarray(moco["time"])
