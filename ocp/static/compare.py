@@ -197,7 +197,15 @@ def write_comparison(spec: CompareSpec, sol, dynamic_run: Path, static_run: Path
                       "| joint | peak static | peak dynamic | RMS difference |", "|---|---|---|---|"]
             lines += [f"| {j} | {v['peak_static']:.2f} | {v['peak_dynamic']:.2f} | {v['rms_difference']:.3f} |"
                       for j, v in summary["joint_contact_bw"].items()]
-        lines += ["", "![forces](figures/forces.png)", ""]
+        if sol.problem.reserves:
+            torques = sol.reserve_torques
+            lines += ["", "Static reserves (N m or N; the dynamic run's are in its summary.json):", "",
+                      "| coordinate | optimal force | RMS | peak |", "|---|---|---|---|"]
+            lines += [f"| {c} | {f:g} | {np.sqrt(np.mean(torques[:, j] ** 2)):.3g} | {np.abs(torques[:, j]).max():.3g} |"
+                      for j, (c, f) in enumerate(sol.problem.reserves)]
+        lines += ["", f"Computation: dynamic {times.get('dynamic_s', float('nan')):.1f} s (its solve, or 0 with "
+                      f"--dynamic-run), static {times.get('static_s', float('nan')):.2f} s (build, solve, write).",
+                  "", "![forces](figures/forces.png)", ""]
         (tmp / "report.md").write_text("\n".join(lines))
         return move_into_place(tmp, final)
     except BaseException:
