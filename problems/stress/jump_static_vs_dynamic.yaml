@@ -8,7 +8,8 @@
 #   activations cannot follow the moments instantly (docs/static_vs_dynamic.md).
 # States: the dynamic problem's; static: none.
 # Controls: static: per frame 18 activations in [0.01, 1], reserves on the pelvis (residuals,
-#   optimal force 100) and lumbar (the jump's actuator, 150 N m).
+#   optimal force 100), lumbar (the jump's actuator, 150 N m) and weak ones on the leg joints
+#   (1 N m: used only where the rigid-tendon muscles cannot make the moments).
 # Parameters: none.
 kind: compare
 name: jump_static_vs_dynamic
