@@ -36,6 +36,8 @@ class MotionData:
     qddot: np.ndarray
     tau: np.ndarray                  # (N, n) inverse dynamics with the external loads, N m or N
     moment_arms: np.ndarray          # (N, M, n) m or -
+    lengths: np.ndarray              # (N, M) muscle–tendon lengths, m
+    speeds: np.ndarray               # (N, M) their lengthening speeds, m/s
     per_activation: np.ndarray       # (N, M) N per unit activation
     passive: np.ndarray              # (N, M) N
     wrenches: np.ndarray             # (N, 6, n_bodies) external loads, ground origin and axes
@@ -63,6 +65,16 @@ class StaticProblem:
     def n_frames(self) -> int:
         return len(self.data.time)
 
+    @property
+    def reserve_matrix(self) -> np.ndarray:
+        """(n, n_reserves): the generalized force of each reserve's unit control (its optimal force
+        on its coordinate)."""
+        S = np.zeros((self.skeleton.n_q, len(self.reserves)))
+        index = {c: i for i, c in enumerate(self.skeleton.coordinate_names)}
+        for j, (c, f) in enumerate(self.reserves):
+            S[index[c], j] = f
+        return S
+
     def weights(self) -> np.ndarray:
         """Per-muscle weights: the first ``weights`` regex that matches (fullmatch), else 1."""
         out = np.ones(len(self.muscle_names))
@@ -74,6 +86,11 @@ class StaticProblem:
         return out
 
 
+def _per_frame(mapped, N: int) -> np.ndarray:
+    """(N, rows, cols) from a mapped Function's output, which stacks each frame's block side by side."""
+    return np.stack(np.split(np.asarray(mapped), N, axis=1))
+
+
 def motion_data(skeleton, paths, muscles, kinematics, wrenches: np.ndarray, physiology: bool,
                 passive: bool = True) -> MotionData:
     """Inverse dynamics, moment arms and muscle force coefficients at every frame (mapped Functions)."""
@@ -83,7 +100,7 @@ def motion_data(skeleton, paths, muscles, kinematics, wrenches: np.ndarray, phys
     tau = np.asarray(skeleton.inverse_dynamics.map(N)(Q, V, Acc, W)).T
     L, R = paths.lengths_and_moment_arms.map(N)(Q)
     L = np.asarray(L)                                       # M × N
-    R = np.stack(np.split(np.asarray(R), N, axis=1))        # N × M × n (the map stacks M × n blocks)
+    R = _per_frame(R, N)                                    # N × M × n
     speed = -np.einsum("kmj,kj->km", R, kinematics.qdot).T  # M × N, lengthening positive
     F0 = np.asarray(muscles.params.max_isometric_force, dtype=float)
     if physiology:
@@ -93,7 +110,7 @@ def motion_data(skeleton, paths, muscles, kinematics, wrenches: np.ndarray, phys
         per_activation, at_zero = (one - zero).T, zero.T * (1.0 if passive else 0.0)
     else:
         per_activation, at_zero = np.tile(F0, (N, 1)), np.zeros((N, len(F0)))
-    return MotionData(kinematics.time, kinematics.q, kinematics.qdot, kinematics.qddot, tau, R,
+    return MotionData(kinematics.time, kinematics.q, kinematics.qdot, kinematics.qddot, tau, R, L.T, speed.T,
                       per_activation, at_zero, wrenches)
 
 
@@ -133,7 +150,7 @@ def build_static(spec: StaticSpec, kinematics=None) -> StaticProblem:
         from ..model.contact import contact_forces_function
 
         wrench = contact_forces_function(skeleton).map(kin.n_frames)(kin.q.T, kin.qdot.T)[2]
-        W = W + np.stack(np.split(np.asarray(wrench), kin.n_frames, axis=1))
+        W = W + _per_frame(wrench, kin.n_frames)
     reserves = []
     for c in skeleton.coordinate_names:
         force = next((f for pattern, f in spec.reserves.items() if re.fullmatch(pattern, c)), None)
@@ -145,7 +162,7 @@ def build_static(spec: StaticSpec, kinematics=None) -> StaticProblem:
                                                                  + ", ".join(skeleton.coordinate_names))
     data = motion_data(skeleton, paths, muscles, kin, W, spec.settings.physiology, spec.settings.passive)
     names = tuple(m.name for m in specs)
-    forces, acts = run_muscle_forces(run, names, paths, muscles, kin) if run is not None else (None, None)
+    forces, acts = run_muscle_forces(run, names, muscles, data) if run is not None else (None, None)
     return StaticProblem(spec.name, skeleton, names, np.asarray(muscles.params.max_isometric_force, dtype=float),
                          tuple(reserves), spec.settings, data, paths, dict(spec.solver), forces, acts,
                          spec.motion.solution or spec.motion.coordinates or "")
@@ -187,10 +204,10 @@ def solution_motion(run_dir, skeleton, window, where: str):
     return kin, (traj, rows[keep])
 
 
-def run_muscle_forces(run, names, paths, muscles, kin):
+def run_muscle_forces(run, names, muscles, data: MotionData):
     """(forces N, activations) of muscles `names` in a run at the frames: F0 × its normalized
-    tendon-force states (elastic tendons), else the rigid-tendon force of its activations;
-    (None, None) if the run lacks those muscles."""
+    tendon-force states (elastic tendons), else the rigid-tendon force of its activations at the
+    frames' lengths and speeds; (None, None) if the run lacks those muscles."""
     traj, rows = run
     act = [f"/muscle/{m}/activation" for m in names]
     if not all(a in traj.state_names for a in act):
@@ -200,11 +217,8 @@ def run_muscle_forces(run, names, paths, muscles, kin):
     tendon = [f"/muscle/{m}/tendon_force" for m in names]
     if all(f in traj.state_names for f in tendon):
         return np.column_stack([traj.get(f)[rows] for f in tendon]) * F0, A
-    N = kin.n_frames
-    L, R = paths.lengths_and_moment_arms.map(N)(kin.q.T)
-    R = np.stack(np.split(np.asarray(R), N, axis=1))
-    speed = -np.einsum("kmj,kj->km", R, kin.qdot).T
-    return np.asarray(muscles.rigid_force.map(N)(A.T, np.asarray(L), speed)[0]).T, A
+    N = len(data.time)
+    return np.asarray(muscles.rigid_force.map(N)(A.T, data.lengths.T, data.speeds.T)[0]).T, A
 
 
 @dataclass
@@ -229,10 +243,7 @@ class StaticSolution:
     def equilibrium_error(self) -> np.ndarray:
         """(N,) largest |R^T F + reserves − τ| per frame (N m or N)."""
         d = self.problem.data
-        tau = np.einsum("kmj,km->kj", d.moment_arms, self.forces)
-        index = {c: i for i, c in enumerate(self.problem.skeleton.coordinate_names)}
-        for j, (c, _) in enumerate(self.problem.reserves):
-            tau[:, index[c]] += self.reserve_torques[:, j]
+        tau = np.einsum("kmj,km->kj", d.moment_arms, self.forces) + self.reserve_controls @ self.problem.reserve_matrix.T
         return np.abs(tau - d.tau).max(axis=1)
 
     def normalized_forces(self) -> np.ndarray:
@@ -250,11 +261,7 @@ def _frame_function(pb: StaticProblem) -> tuple[ca.Function, int, int]:
     tau, R = d[:n], ca.reshape(d[n:n + M * n], M, n)
     A, P = d[n + M * n:n + M * n + M], d[n + M * n + M:]
     F = a * A + P
-    S = np.zeros((n, nr))
-    index = {c: i for i, c in enumerate(pb.skeleton.coordinate_names)}
-    for j, (c, f) in enumerate(pb.reserves):
-        S[index[c], j] = f
-    g = [ca.mtimes(R.T, F) + ca.mtimes(ca.DM(S), e) - tau]
+    g = [ca.mtimes(R.T, F) + ca.mtimes(ca.DM(pb.reserve_matrix), e) - tau]
     x = a if s.quantity == "activation" else F / ca.DM(pb.max_isometric_force)
     reserve_cost = ca.sumsqr(e)
     if minmax:
