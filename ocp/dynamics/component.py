@@ -156,3 +156,8 @@ class System:
 
     def parameter_index(self, target: str) -> int | None:
         return self._param_index.get(target)
+
+    def bound(self, targets):
+        """``[(key, NLP parameter symbol)]`` for the targets of ``{target: key}`` that the problem
+        made NLP parameters, in the mapping's order."""
+        return [(key, self.p[i]) for t, key in targets.items() if (i := self._param_index.get(t)) is not None]

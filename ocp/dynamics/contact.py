@@ -56,11 +56,10 @@ class GroundContact(Base):
         from ..model.contact import contact_forces_function
 
         if self._forces is None or self._forces[0] is not s:
-            bound = [(where, s.parameter_index(t)) for t, (where, _) in self._targets.items()
-                     if s.parameter_index(t) is not None]
+            bound = s.bound({t: where for t, (where, _) in self._targets.items()})
             if bound:
                 f = contact_forces_function(self.skeleton, parameters=[where for where, _ in bound])
-                self._forces = s, f(s.q, s.v, ca.vertcat(*[s.p[k] for _, k in bound]))
+                self._forces = s, f(s.q, s.v, ca.vertcat(*[p for _, p in bound]))
             else:
                 self._forces = s, self.function(s.q, s.v)
         return self._forces[1]

@@ -53,7 +53,7 @@ class Muscles(Base):
             self.paths = fit_polynomial_paths(self.paths, fit_ranges or {}, degree=options.polynomial_degree)
         self.muscles = MuscleSet(muscle_parameters(specs))
         self.values: dict = {}
-        #: ((muscle, point, axis), parameter index) of the path point coordinates that are parameters
+        #: ((muscle, point, axis), parameter symbol) of the path point coordinates that are parameters
         self.point_parameters: list = []
 
     @property
@@ -88,13 +88,12 @@ class Muscles(Base):
     def _geometry(self, s: System):
         """Muscle–tendon lengths and moment arms at ``s.q``, with the path point coordinates the
         problem made NLP parameters as symbols."""
-        bound = [(where, s.parameter_index(t)) for t, (where, _) in self._point_targets.items()
-                 if s.parameter_index(t) is not None]
+        bound = s.bound({t: where for t, (where, _) in self._point_targets.items()})
         self.point_parameters = bound
         if not bound:
             return self.paths.lengths(s.q), self.paths.moment_arms(s.q)
         f = self.paths.parametric([where for where, _ in bound])
-        return f(s.q, ca.vertcat(*[s.p[k] for _, k in bound]))
+        return f(s.q, ca.vertcat(*[p for _, p in bound]))
 
     def _symbolic_properties(self, s: System) -> dict:
         """{property: SX column} for the properties of which the problem made any muscle's an
