@@ -55,6 +55,16 @@ def _parser() -> argparse.ArgumentParser:
     cp.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
     cp.add_argument("--dynamic-run", help="an existing run directory of the dynamic problem (skips its solve)")
     cp.add_argument("--quiet", action="store_true", help="no per-iteration progress lines")
+    sw = sub.add_parser("sweep", help="a parameter study or multi-start of one problem (kind: study file)")
+    sw.add_argument("study", help="study YAML file (kind: study)")
+    sw.add_argument("--out", default="results", help="results root folder (default: results)")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                    help="override a study key, e.g. chains=2 (value parsed as YAML)")
+    sw.add_argument("--workers", type=int, help="Dask worker processes (default: one per chain up to the cores; "
+                                                "0: solve in this process)")
+    sw.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
+    sw.add_argument("--resume", metavar="RUN_DIR", help="continue this study run, skipping its finished points")
+    sw.add_argument("--quiet", action="store_true", help="no progress lines")
     sh = sub.add_parser("show", help="print a run's summary and regenerate its figures")
     sh.add_argument("run_dir")
     return p
@@ -83,6 +93,8 @@ def _cmd_check(args) -> int:
     kind = _kind(args)
     if kind in ("static", "compare"):
         return _check_static(args, kind)
+    if kind == "study":
+        return _check_study(args)
     spec = load_spec(args.problem, _overrides(args.set))
     if isinstance(spec, PhasedSpec):
         from .run import Run
@@ -107,6 +119,24 @@ def _cmd_check(args) -> int:
             if COMMON_PARAMETER_KEYS.get(k, "any") in ("any", g.params.get("mode", GOALS.types[g.type].default_mode))]
     if keys:
         print("goal parameter targets: " + ", ".join(keys))
+    return 0
+
+
+def _check_study(args) -> int:
+    from .study.runner import check_study
+    from .study.spec import load_study_spec
+
+    study = load_study_spec(args.problem, _overrides(args.set))
+    check_study(study)
+    print(f"study {study.name}: base problem {study.problem}; {len(study.points)} points in {len(study.chains)} "
+          f"chain(s)")
+    for a in study.axes:
+        how = f"NLP parameter '{a.nlp_name}'" if a.kind == "parameter" else "set in the problem, rebuilt"
+        print(f"  {a.column}: {', '.join(f'{v:g}' if isinstance(v, float) else str(v) for v in a.values)} ({how})")
+    for name in study.starts:
+        print(f"  start: {name}")
+    if study.sensitivities:
+        print(f"  sensitivities: {', '.join(study.sensitivities)}")
     return 0
 
 
@@ -165,22 +195,19 @@ def _components_text(model) -> str:
 
 def _guess(run, path: str):
     """(guess trajectory, warm-start solution or None) from a run directory or a table."""
+    from dataclasses import fields
     from pathlib import Path
 
-    from .trajectory import Solution, Trajectory
+    from .io.results import fits, read_run_solution
+    from .trajectory import Trajectory
 
     p = Path(path)
     if p.is_dir():
-        npz = p / "solution.npz"
-        if not npz.is_file():
+        if not (p / "solution.npz").is_file():
             raise InputError(str(p), "not a run directory: no solution.npz")
-        traj = Trajectory.from_npz(npz)
-        w, lam_w, lam_g = _solver_vectors(npz)
-        if _fits(run.nlp, w, lam_g):
-            warm = Solution(traj.time, traj.state_names, traj.states, traj.control_names, traj.controls,
-                            traj.algebraic_names, traj.algebraics, w=w, lam_w=lam_w, lam_g=lam_g)
-            return traj, warm
-        return traj, None
+        stored = read_run_solution(p)
+        traj = Trajectory(*(getattr(stored, f.name) for f in fields(Trajectory)))
+        return traj, (stored if fits(run.nlp, stored) else None)
     if p.suffix.lower() in (".sto", ".mot"):
         return _table_guess(run, p), None
     raise InputError(str(p), "expected a run directory or a .sto/.mot file")
@@ -196,30 +223,19 @@ def _phased_warm(run, path: str):
     """The composite solver vectors of an earlier run of the same multi-phase problem."""
     from pathlib import Path
 
+    from .io.results import fits, read_run_solution
     from .solver import SolverResult
 
     npz = Path(path) / "solution.npz"
     if not npz.is_file():
         raise InputError(f"--guess {path}", "a multi-phase problem takes --guess only from a run directory of the "
                                             "same problem (no solution.npz here)")
-    w, lam_w, lam_g = _solver_vectors(npz)
-    if not _fits(run.nlp, w, lam_g):
-        raise InputError(f"--guess {path}", f"that run's NLP ({w.size} variables, {lam_g.size} constraints) is not "
-                                            f"this problem's ({run.nlp.n_variables}, {run.nlp.n_constraints})")
-    return SolverResult(w, lam_w, lam_g, 0.0, False, "", 0, 0.0)
-
-
-def _solver_vectors(npz):
-    """(w, lam_w, lam_g) stored in a run's solution.npz (scaled primal, multipliers)."""
-    import numpy as np
-
-    with np.load(npz, allow_pickle=False) as d:
-        return d["w"], d["lam_w"], d["lam_g"]
-
-
-def _fits(nlp, w, lam_g) -> bool:
-    """Whether stored solver vectors belong to an NLP of `nlp`'s size (a warm start is possible)."""
-    return w.shape == (nlp.n_variables,) and lam_g.shape == (nlp.n_constraints,)
+    stored = read_run_solution(Path(path))
+    if not fits(run.nlp, stored):
+        raise InputError(f"--guess {path}", f"that run's NLP ({stored.w.size} variables, {stored.lam_g.size} "
+                                            f"constraints) is not this problem's ({run.nlp.n_variables}, "
+                                            f"{run.nlp.n_constraints})")
+    return SolverResult(stored.w, stored.lam_w, stored.lam_g, 0.0, False, "", 0, 0.0)
 
 
 def _solve_phased(args, spec, tmp):
@@ -344,8 +360,38 @@ def _cmd_compare(args) -> int:
     return 0 if sol.success else 1
 
 
+def _cmd_sweep(args) -> int:
+    """``sinew sweep``: exit 0 when every point converged, 1 when some failed (all written)."""
+    from .study.results import write_figures, write_table
+    from .study.runner import check_resume, check_study, new_study_dir, run_study
+    from .study.spec import load_study_spec
+
+    if args.workers is not None and args.workers < 0:
+        raise InputError("--workers", f"expected a number of workers >= 0, got {args.workers}")
+    study = load_study_spec(args.study, _overrides(args.set))
+    check_study(study)
+    run_dir = check_resume(study, args.resume) if args.resume else new_study_dir(args.out, study)
+    kinds = ", ".join(f"{a.column} ({len(a.values)} values, {'NLP parameter' if a.kind == 'parameter' else 'rebuilt'})"
+                      for a in study.axes) or f"{len(study.starts)} starts"
+    print(f"study {study.name}: {len(study.points)} points in {len(study.chains)} chain(s); {kinds}", flush=True)
+    print(f"study run: {run_dir}", flush=True)
+    errors = run_study(study, run_dir, workers=args.workers, scheduler=args.scheduler, quiet=args.quiet)
+    table = write_table(study, run_dir)
+    write_figures(study, table, run_dir)
+    for e in errors:
+        print(f"error: {e}", file=sys.stderr)
+    failed = [r for r in table if r["status"] != "success"]
+    missing = len(study.points) - len(table)
+    its = sum(r["iterations"] for r in table)
+    print(f"{len(table) - len(failed)} of {len(study.points)} points converged, {len(failed)} failed"
+          f"{f', {missing} not solved' if missing else ''}; {its} iterations; table: {run_dir / 'study.csv'}")
+    return 0 if not failed and not missing and not errors else 1
+
+
 def _cmd_solve(args) -> int:
     kind = _kind(args)
+    if kind == "study":
+        raise InputError(f"{args.problem}: kind", "a study file: run it with `sinew sweep`")
     if kind in ("static", "compare"):
         return (_cmd_static if kind == "static" else _cmd_compare)(args)
     return _solve(args)[0]
@@ -461,7 +507,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return {"model": _cmd_model, "solve": _cmd_solve, "check": _cmd_check, "show": _cmd_show,
-                "static": _cmd_static, "compare": _cmd_compare}[args.command](args)
+                "static": _cmd_static, "compare": _cmd_compare,
+                "sweep": _cmd_sweep}[args.command](args)
     except InputError as exc:
         print(f"sinew: error: {exc}", file=sys.stderr)
         return 2

@@ -131,6 +131,10 @@ class NLP:
     #: multi-phase NLPs: the phases and the number of boundary constraints linking them
     phase_names: tuple[str, ...] = ()
     n_links: int = 0
+    #: (w, p) -> the physical grid matrices X, Z, U (columns = grid points; Radau's point 0
+    #: repeats the first collocation point's U, Z) and the model's parameter vector P, for
+    #: expressions of the solution such as sensitivities (single-phase NLPs; else None)
+    grid: ca.Function | None = None
 
     def problem(self) -> dict:
         """The symbolic problem as ``casadi.nlpsol`` takes it."""

@@ -142,6 +142,9 @@ class System:
         self.W = ca.SX.zeros(6, len(skeleton.body_names))
         #: concrete target -> index of the NLP parameter bound to it (Dynamics.bindings)
         self._param_index = dict(bindings)
+        #: target -> nominal value as declared; a ``relative`` parameter is a factor of it
+        self._nominal = {t: v for d in declarations for t, v in d.parameter_targets.items()}
+        self._relative = {i for i, par in enumerate(parameters) if getattr(par, "relative", False)}
 
     def own(self, comp, kind: str) -> ca.SX:
         """The component's own block of ``x`` (kind ``states``), ``u`` (``controls``) or ``z``
@@ -149,15 +152,20 @@ class System:
         vec = {"states": self.x, "controls": self.u, "algebraics": self.z}[kind]
         return vec[self._slices[id(comp)][kind]]
 
+    def parameter(self, target: str):
+        """The value of `target` as the NLP parameter the problem bound to it (SI units; a
+        ``relative`` parameter times the declared nominal value), or None."""
+        i = self._param_index.get(target)
+        if i is None:
+            return None
+        return self.p[i] * self._nominal[target] if i in self._relative else self.p[i]
+
     def param(self, target: str, nominal: float):
         """The NLP parameter of `target` if the problem declared one, else the nominal value."""
-        i = self._param_index.get(target)
-        return nominal if i is None else self.p[i]
-
-    def parameter_index(self, target: str) -> int | None:
-        return self._param_index.get(target)
+        value = self.parameter(target)
+        return nominal if value is None else value
 
     def bound(self, targets):
         """``[(key, NLP parameter symbol)]`` for the targets of ``{target: key}`` that the problem
         made NLP parameters, in the mapping's order."""
-        return [(key, self.p[i]) for t, key in targets.items() if (i := self._param_index.get(t)) is not None]
+        return [(key, self.parameter(t)) for t, key in targets.items() if t in self._param_index]

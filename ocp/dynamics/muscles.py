@@ -100,12 +100,12 @@ class Muscles(Base):
         NLP parameter (the others' entries stay numbers)."""
         cols = {}
         for prop in SYMBOLIC_PROPERTIES:
-            idx = [(i, s.parameter_index(f"muscle/{m}/{prop}")) for i, m in enumerate(self.names)]
-            if any(k is not None for _, k in idx):
+            idx = [(i, s.parameter(f"muscle/{m}/{prop}")) for i, m in enumerate(self.names)]
+            if any(v is not None for _, v in idx):
                 col = ca.SX(ca.DM(getattr(self.muscles.params, prop).reshape(-1, 1)))
-                for i, k in idx:
-                    if k is not None:
-                        col[i] = s.p[k]
+                for i, v in idx:
+                    if v is not None:
+                        col[i] = v
                 cols[prop] = col
         return cols
 

@@ -50,9 +50,9 @@ class SkeletonComponent(Base):
         if self.mode == "implicit":
             sk = self.skeleton
             tau_id = sk.inverse_dynamics(s.q, s.v, s.a, s.W)
-            for i, body in self.mass_parameters:  # exact: inverse dynamics is linear in the masses
+            for _, body in self.mass_parameters:  # exact: inverse dynamics is linear in the masses
                 m0 = sk.spec.bodies[sk.body_names.index(body)].mass
-                tau_id = tau_id + (s.p[i] / m0 - 1.0) * sk.mass_sensitivity(body)(s.q, s.v, s.a)
+                tau_id = tau_id + (s.parameter(f"body/{body}/mass") / m0 - 1.0) * sk.mass_sensitivity(body)(s.q, s.v, s.a)
             eq.residuals.append(([f"equation of motion of '{c}'" for c in sk.coordinate_names], tau_id - s.tau))
         return eq
 
@@ -61,11 +61,11 @@ class SkeletonComponent(Base):
         c, vc = sk.center_of_mass(s.q, s.v)
         if self.mass_parameters:  # re-weight the bodies whose masses are parameters
             total, mc, mv = sk.spec.total_mass, c * sk.spec.total_mass, vc * sk.spec.total_mass
-            for i, body in self.mass_parameters:
+            for _, body in self.mass_parameters:
                 b = sk.spec.bodies[sk.body_names.index(body)]
                 cb = sk.body_point_position(body)(s.q, ca.DM(b.com))
                 vb = ca.mtimes(ca.jacobian(cb, s.q), s.v)
-                dm = s.p[i] - b.mass
+                dm = s.parameter(f"body/{body}/mass") - b.mass
                 total, mc, mv = total + dm, mc + dm * cb, mv + dm * vb
             c, vc = mc / total, mv / total
         return c, vc

@@ -104,6 +104,26 @@ def write_run(tmp: Path, final: Path, run, sol, summary: dict, figures: bool = T
     return move_into_place(tmp, final)
 
 
+def read_run_solution(folder: str | Path):
+    """The converged-or-not solution a run directory stores (solution.npz): its trajectory with
+    the scaled solver vectors ``w``, ``lam_w``, ``lam_g`` and ``success``, for warm starts."""
+    from ..trajectory import Solution, Trajectory
+
+    npz = Path(folder) / "solution.npz"
+    traj = Trajectory.from_npz(npz)
+    with np.load(npz, allow_pickle=False) as d:
+        w, lam_w, lam_g = d["w"], d["lam_w"], d["lam_g"]
+        success = bool(d["success"]) if "success" in d else True
+    return Solution(traj.time, traj.state_names, traj.states, traj.control_names, traj.controls,
+                    traj.algebraic_names, traj.algebraics, success=success, w=w, lam_w=lam_w, lam_g=lam_g)
+
+
+def fits(nlp, sol) -> bool:
+    """Whether a stored solution's solver vectors belong to an NLP of `nlp`'s size (a primal and
+    dual warm start is possible)."""
+    return sol.w is not None and sol.w.shape == (nlp.n_variables,) and sol.lam_g.shape == (nlp.n_constraints,)
+
+
 def move_into_place(tmp: Path, final: Path) -> Path:
     if final.exists():  # never overwrite an earlier run
         final = final.with_name(final.name + "-" + hashlib.sha1(str(tmp).encode()).hexdigest()[:4])

@@ -26,7 +26,9 @@ TOP_KEYS = ("kind", "name", "extends", "model", "dynamics", "time", "mesh", "var
             "solver", "guess", "parameters", "metrics", "references")
 #: kinds of YAML files (``kind:``; default problem): optimal-control problems (``sinew solve``) and
 #: static optimisation on prescribed motion (``sinew static``) and static vs dynamic (``sinew compare``), ocp/static
-KINDS = ("problem", "static", "compare")
+KINDS = ("problem", "static", "compare", "study")
+#: the CLI command that runs each kind of file
+COMMANDS = {"problem": "solve", "static": "static", "compare": "compare", "study": "sweep"}
 #: task metric sets for summary.json (``metrics: [jump]``; ocp/analysis/metrics.py)
 METRIC_SETS = ("jump", "gait", "joint_loads")
 
@@ -102,6 +104,9 @@ class ParameterSpec:
     bounds: tuple[float, float] | None = None
     guess: float | None = None
     where: str = ""
+    #: value, bounds and guess are factors of the model's nominal value (each match of a pattern
+    #: its own nominal), e.g. 1.2 = 20 % stronger
+    relative: bool = False
 
     @property
     def optimized(self) -> bool:
@@ -335,7 +340,7 @@ def read_problem_data(path: str | Path, overrides: Mapping[str, Any] | None = No
     (copies: later overrides and parsing never modify the caller's values)."""
     data = _with_extends(Path(path))
     for key, value in (overrides or {}).items():
-        _set_path(data, key, copy.deepcopy(value), str(path))
+        set_path(data, key, copy.deepcopy(value), str(path))
     return data
 
 
@@ -348,7 +353,7 @@ def load_problem_spec(path: str | Path, overrides: Mapping[str, Any] | None = No
     return parse_problem(data, str(path))
 
 
-def _set_path(data: dict, key: str, value: Any, file: str) -> None:
+def set_path(data: dict, key: str, value: Any, file: str) -> None:
     parts = key.split(".")
     node = data
     for p in parts[:-1]:
@@ -364,7 +369,7 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     r = Reader(file, prefix)
     if isinstance(data, Mapping) and data.get("kind", "problem") != "problem":
         r.fail("kind", f"a {data['kind']!r} file is not an optimal-control problem: run it with `sinew "
-                       f"{data['kind']}`" if data["kind"] in KINDS else f"expected one of {', '.join(KINDS)}, "
+                       f"{COMMANDS[data['kind']]}`" if data["kind"] in KINDS else f"expected one of {', '.join(KINDS)}, "
                                                                           f"got {describe(data['kind'])}")
     data = r.mapping(data, "", TOP_KEYS, required=("model", "time"))
     name = r.name(data.get("name", Path(file).stem), "name")
@@ -447,7 +452,7 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     parameters = []
     for pname, ps in _named(r, data.get("parameters", {}) or {}, "parameters").items():
         key = f"parameters.{pname}"
-        ps = r.mapping(ps, key, ("target", "value", "bounds", "guess"), required=("target",))
+        ps = r.mapping(ps, key, ("target", "value", "bounds", "guess", "relative"), required=("target",))
         if ("value" in ps) == ("bounds" in ps):
             r.fail(key, "give either value (an NLP parameter, set at solve time) or bounds (+ guess, an "
                         "optimised design variable)")
@@ -455,9 +460,14 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
         guess = r.number(ps["guess"], f"{key}.guess", "SI units") if "guess" in ps else None
         if bounds is not None and guess is not None and not bounds[0] <= guess <= bounds[1]:
             r.fail(f"{key}.guess", f"guess {guess} lies outside the bounds {list(bounds)}")
+        relative = ps.get("relative", False)
+        if not isinstance(relative, bool):
+            r.fail(f"{key}.relative", f"expected true or false, got {describe(relative)}")
+        if relative and str(ps["target"]).startswith("goals."):
+            r.fail(f"{key}.relative", "a goal's number has no model nominal to scale: give its value")
         parameters.append(ParameterSpec(r.name(pname, key), r.name(ps["target"], f"{key}.target"),
                                         r.number(ps["value"], f"{key}.value", "SI units") if "value" in ps else None,
-                                        bounds, guess, r.where(key)))
+                                        bounds, guess, r.where(key), relative))
     t = r.mapping(data["time"], "time", ("initial", "final"), required=("final",))
     t0 = r.number(t.get("initial", 0.0), "time.initial", "s")
     tf = _interval(r, t["final"], "time.final", "s")

@@ -250,4 +250,5 @@ class Transcription:
                    layout=layout, g_labels=tuple(labels), g_blocks=blocks, time=times, objective_terms=obj_terms,
                    goal_names=tuple(n for n, _ in terms), build_time_s=time.perf_counter() - t_start,
                    scheme=sch.name, n_intervals=N, quadrature=self.quadrature_weights(),
-                   fractions=self.grid_fractions(), grid_calls=tuple(grid_calls), threads=self.n_threads)
+                   fractions=self.grid_fractions(), grid_calls=tuple(grid_calls), threads=self.n_threads,
+                   grid=ca.Function("grid", [w, p_nlp], [X, Z, U, P], ["w", "p"], ["X", "Z", "U", "P"]))

@@ -1,0 +1,188 @@
+"""Exact sensitivities of an optimum with respect to NLP parameters.
+
+At a converged point ``w*(p)`` of ``min f(w, p) s.t. lbg ≤ g(w, p) ≤ ubg, lbw ≤ w ≤ ubw``,
+with CasADi's Lagrangian ``L = f + λ_gᵀ g + λ_wᵀ w``:
+
+* **objective** (envelope theorem): ``df*/dp = ∂L/∂p = ∂f/∂p + λ_gᵀ ∂g/∂p`` (bounds on ``w``
+  are numbers, so they do not depend on ``p``); no linear solve.
+* **any expression** ``m(w, p)`` (parametric NLP sensitivity, Fiacco 1976): with the active set
+  ``A`` (equality rows, and inequality rows and bounds whose multiplier exceeds their distance
+  from the bound, :func:`active_set`) held fixed, differentiate the KKT conditions:
+
+      [ H_FF   J_AFᵀ ] [dw_F/dp]     [ ∇²_wp L_F ]
+      [ J_AF   0     ] [dλ_A/dp] = − [ ∂g_A/∂p   ]
+
+  where F are the variables not at an active bound (those stay at their bound: dw = 0), H the
+  Hessian of the Lagrangian, J the constraint Jacobian. Then ``dm/dp = ∂m/∂w dw/dp + ∂m/∂p``.
+  One sparse LU factorization serves every parameter and expression.
+
+Every derivative is CasADi AD of the NLP's own expressions; the Hessian and Jacobian are the
+solver's (per-point derivatives when the problem uses them). Valid where the active set is
+locally constant (strict complementarity) and the KKT matrix regular; a singular matrix is
+reported, never papered over. The problem's ``solver.tolerance`` bounds the accuracy: verify
+against re-solves at tight tolerance (tests/integration/test_study.py does).
+"""
+from __future__ import annotations
+
+import functools
+import re
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+from ..errors import InputError
+
+#: names of expressions besides outputs: the objective, the final time, a goal's weighted value
+SPECIAL = ("objective", "final_time")
+_ENDPOINT = re.compile(r"(.+)@(initial|final)")
+
+
+def check_name(problem, name: str, where: str = "sensitivities") -> None:
+    """An input error unless `name` is a study ``sensitivities`` entry of `problem`:
+    ``objective``, ``final_time`` (s), ``goals.<goal>`` (a cost goal's weighted value) or
+    ``<output>@initial|final`` (a scalar model output, ``name[i]`` for one component, at the
+    first or last grid point; SI units)."""
+    if name in SPECIAL:
+        return
+    if name.startswith("goals."):
+        costs = [g.name for g in problem.goals if g.mode != "constraint"]
+        if name[len("goals."):] not in costs:
+            raise InputError(where, f"'{name}': no cost goal '{name[len('goals.'):]}'; cost goals: {', '.join(costs)}")
+        return
+    m = _ENDPOINT.fullmatch(name)
+    if m is None:
+        raise InputError(where, f"'{name}': expected objective, final_time, goals.<goal> or <output>@initial|final "
+                                "(e.g. com_apex_height@final)")
+    try:
+        fn = problem.model.output(m.group(1))
+    except KeyError as exc:
+        raise InputError(where, f"'{name}': {str(exc).strip(chr(34) + chr(39))}") from None
+    if fn.size1_out(0) * fn.size2_out(0) != 1:
+        raise InputError(where, f"'{name}': output '{m.group(1)}' has {fn.size1_out(0)} components; pick one with [i]")
+
+
+def expression(run, name: str, where: str = "sensitivities") -> ca.MX:
+    """The scalar expression of the NLP's ``(w, p)`` that a ``sensitivities`` entry names
+    (:func:`check_name`)."""
+    nlp = run.nlp
+    if nlp.grid is None:
+        raise InputError(where, "sensitivities need a single-phase problem")
+    check_name(run.problem, name, where)
+    if name == "objective":
+        return nlp.f
+    if name == "final_time":
+        lay = nlp.layout
+        if lay.tf_index is None:
+            return ca.MX(float(run.problem.spec.final_time[0]))
+        return nlp.w[lay.tf_index] * float(lay.scale[lay.tf_index])
+    if name.startswith("goals."):
+        return nlp.objective_terms(nlp.w, nlp.p)[nlp.goal_names.index(name[len("goals."):])]
+    m = _ENDPOINT.fullmatch(name)
+    X, Z, U, P = nlp.grid(nlp.w, nlp.p)
+    k = 0 if m.group(2) == "initial" else X.shape[1] - 1
+    return run.problem.model.output(m.group(1))(X[:, k], Z[:, k], U[:, k], P)
+
+
+@dataclass(frozen=True)
+class Sensitivity:
+    """The values of the expressions at the optimum and their derivatives d/dp_j for the chosen
+    parameters; ``error`` says why derivatives are missing (NaN)."""
+
+    values: dict[str, float]
+    derivatives: dict[str, np.ndarray]  # name -> (n_chosen,)
+    n_active_bounds: int = 0
+    n_active_constraints: int = 0
+    error: str | None = None
+
+
+def active_set(value, lower, upper, lam) -> np.ndarray:
+    """Rows held at a bound: equalities, and inequalities whose multiplier exceeds their
+    distance from the nearer bound (an interior-point optimum has λ·s ≈ μ, so an active row
+    has a large λ and a tiny s, an inactive one the reverse)."""
+    value, lower, upper, lam = (np.asarray(a, float) for a in (value, lower, upper, lam))
+    with np.errstate(invalid="ignore"):
+        dist = np.minimum(np.abs(value - lower), np.abs(upper - value))
+    return (lower == upper) | (np.abs(lam) > dist)
+
+
+class Sensitivities:
+    """The derivative Functions of one run's NLP, built once and evaluated at many optima."""
+
+    def __init__(self, run, names: list[str], where: str = "sensitivities"):
+        self.run, self.names = run, list(names)
+        nlp = run.nlp
+        exprs = [expression(run, n, where) for n in self.names]
+        w, p = nlp.w, nlp.p
+        lam = ca.MX.sym("lam_g", nlp.g.numel())
+        lag = nlp.f + ca.dot(lam, nlp.g)
+        m = ca.vertcat(*exprs) if exprs else ca.MX(0, 1)
+        self._values = ca.Function("sens_values", [w, p], [m])
+        self._partials = ca.Function("sens_partials", [w, p, lam],
+                                     [ca.jacobian(ca.gradient(lag, w), p), ca.jacobian(nlp.g, p),
+                                      ca.jacobian(nlp.f, p), ca.jacobian(m, w), ca.jacobian(m, p)])
+
+    @functools.cached_property
+    def _second_order(self):
+        """(w, p, lam_g) -> (Hessian of the Lagrangian (upper triangle or full), Jacobian of g)."""
+        solver, nlp = self.run.solver, self.run.nlp
+        if solver.settings.derivatives == "per_point":
+            d = solver._per_point_derivatives
+            return lambda w, p, lam: (d["hess_lag"](w, p, 1.0, lam), d["jac_g"](w, p)[1])
+        lam = ca.MX.sym("lam_g", nlp.g.numel())
+        H = ca.hessian(nlp.f + ca.dot(lam, nlp.g), nlp.w)[0]
+        fn = ca.Function("sens_kkt", [nlp.w, nlp.p, lam], [ca.triu(H), ca.jacobian(nlp.g, nlp.w)])
+        return lambda w, p, lam_: fn(w, p, lam_)
+
+    def at(self, sol, p: np.ndarray, chosen: list[int]) -> Sensitivity:
+        """Values and derivatives with respect to ``p[chosen]`` at the solution `sol` (a
+        converged :class:`~ocp.trajectory.Solution` of this run at parameters `p`)."""
+        nlp = self.run.nlp
+        w, lam_w, lam_g = (np.asarray(a, float).ravel() for a in (sol.w, sol.lam_w, sol.lam_g))
+        values = dict(zip(self.names, np.array(self._values(w, p)).ravel().tolist()))
+        L_wp, g_p, f_p, m_w, m_p = (_sparse(a) for a in self._partials(w, p, lam_g))
+        cols = list(chosen)
+        L_wp, g_p, f_p, m_p = (a.tocsc()[:, cols] for a in (L_wp, g_p, f_p, m_p))
+        out = {n: np.full(len(cols), np.nan) for n in self.names}
+        envelope = np.asarray(f_p.todense()).ravel() + np.asarray(g_p.T @ lam_g).ravel()
+        if not cols:
+            return Sensitivity(values, out)
+        g_val = np.array(nlp._g_function(w, p)).ravel()
+        act_g = active_set(g_val, nlp.lbg, nlp.ubg, lam_g)
+        act_w = active_set(w, nlp.lbw, nlp.ubw, lam_w)
+        H, J = (_sparse(a) for a in self._second_order(w, p, lam_g))
+        if (sps.triu(H) != H).nnz == 0:  # upper triangle: mirror it
+            H = H + sps.triu(H, 1).T
+        free, rows = np.flatnonzero(~act_w), np.flatnonzero(act_g)
+        J_AF = J.tocsr()[rows][:, free]
+        K = sps.bmat([[H.tocsr()[free][:, free], J_AF.T], [J_AF, None]], format="csc")
+        rhs = -sps.vstack([L_wp.tocsr()[free], g_p.tocsr()[rows]]).toarray()
+        info = dict(n_active_bounds=int(act_w.sum()), n_active_constraints=int(rows.size))
+        try:
+            sol_kkt = spla.splu(K).solve(rhs)
+        except RuntimeError as exc:  # exactly singular
+            return Sensitivity(values, {**out, "objective": envelope} if "objective" in out else out,
+                               error=f"KKT matrix singular ({exc})", **info)
+        residual = np.linalg.norm(K @ sol_kkt - rhs) / max(1.0, np.linalg.norm(rhs))
+        if not np.all(np.isfinite(sol_kkt)) or residual > 1e-6:
+            return Sensitivity(values, {**out, "objective": envelope} if "objective" in out else out,
+                               error=f"KKT matrix numerically singular (relative residual {residual:.1e})", **info)
+        dw = np.zeros((nlp.n_variables, len(cols)))
+        dw[free] = sol_kkt[:free.size]
+        dm = m_w @ dw + m_p.toarray()
+        for k, n in enumerate(self.names):
+            out[n] = envelope if n == "objective" else np.asarray(dm[k]).ravel()
+        return Sensitivity(values, out, **info)
+
+
+def _sparse(a) -> sps.csc_matrix:
+    """A CasADi DM as a scipy sparse matrix (its structural zeros kept out)."""
+    dm = ca.DM(a)
+    sp = dm.sparsity()
+    rows, colind = np.array(sp.row()), np.array(sp.colind())
+    return sps.csc_matrix((np.array(dm.nonzeros()), rows, colind), shape=dm.shape)
+
+
+__all__ = ["SPECIAL", "Sensitivities", "Sensitivity", "active_set", "check_name", "expression"]

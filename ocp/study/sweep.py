@@ -1,0 +1,187 @@
+"""Running a study: continuation chains of points, each point warm-started from the last
+converged one, on Dask workers or in this process.
+
+A study run directory ``results/<study>/<run-id>/`` holds ``study.yaml`` (the study as read,
+versions), ``points/<k>/`` (one ``sinew solve`` run directory per point, written atomically:
+a finished point is complete or absent), ``logs/`` (each worker's Ipopt log) and, once the
+points are done, ``study.csv``, ``study.json`` and ``figures/`` (ocp/study/results.py).
+
+In each worker process a problem is built once per set of rebuilt keys (points differing
+only in NLP parameter values share the NLP, its solvers and its sensitivity Functions). Along a
+chain, point k starts from the last converged point j:
+
+* same NLP layout (the same variables and constraint labels): a primal-dual warm start from
+  j's ``w``, ``lam_w``, ``lam_g`` with Ipopt's warm-start options (``warm_start`` = j);
+* another layout (e.g. a swept mesh size): j's trajectory interpolated onto k's grid, a cold
+  start (``interpolated from j``) — never a warm start with vectors of another NLP;
+* no converged point yet (a chain's head): the problem's own start, as ``sinew solve`` does it
+  (mesh continuation and ``guess.starts`` included; ``cold``).
+
+A failed point is written (status failed) and the chain goes on from the last converged one.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from .spec import Point, StudySpec
+
+#: this worker process's built problems: (study file, build key) -> (run, sensitivities or None)
+_RUNS: dict[tuple, tuple] = {}
+
+
+def point_folder(run_dir: str | Path, k: int) -> Path:
+    return Path(run_dir) / "points" / f"{k:04d}"
+
+
+def layout_signature(nlp) -> str:
+    """A digest of the NLP's layout: variable names and grid sizes, constraint labels. Equal
+    digests mean a stored solution's vectors line up with this NLP's."""
+    lay = nlp.layout
+    h = hashlib.sha1(repr((nlp.n_variables, nlp.n_constraints, lay.state_names, lay.control_names,
+                           lay.algebraic_names, lay.n_points, lay.n_u_points, lay.tf_index, lay.design_names)).encode())
+    for label in nlp.g_labels:
+        h.update(label.encode())
+    return h.hexdigest()[:16]
+
+
+def _spec(study: StudySpec, point: Point):
+    from ..problem.phases import load_spec
+
+    return load_spec(study.problem, study.problem_overrides(point))
+
+
+def _cached(study: StudySpec, point: Point):
+    return _RUNS.get((study.file, study.problem, study.build_key(point)))
+
+
+def _build(study: StudySpec, point: Point, log: Path, run=None):
+    """(run, sensitivities) for the point's build key: cached, or built now (or `run`, just
+    built by a cold solve), with Ipopt's log in `log`."""
+    from ..run import Run
+    from .sensitivity import Sensitivities
+
+    key = (study.file, study.problem, study.build_key(point))
+    if key not in _RUNS:
+        if run is None:
+            run = Run.build(_spec(study, point), output_file=str(log), print_level=0)
+        sens = Sensitivities(run, list(study.sensitivities), f"{study.file}: sensitivities") \
+            if study.sensitivities else None
+        _RUNS[key] = (run, sens)
+    return _RUNS[key]
+
+
+class _LogSlice:
+    """The part of an Ipopt log file (Ipopt appends every solve of a solver to it) written
+    between construction and :meth:`copy_to`."""
+
+    def __init__(self, log: str | None):
+        self.log = log
+        self.offset = Path(log).stat().st_size if log and Path(log).exists() else 0
+
+    def copy_to(self, dest: Path) -> None:
+        if self.log and Path(self.log).exists():
+            with open(self.log, "rb") as f:
+                f.seek(self.offset)
+                dest.write_bytes(f.read())
+
+
+def solve_point(study: StudySpec, point: Point, previous, log_dir: Path):
+    """Solve one point. `previous` is (solution, point index, layout signature) of the last
+    converged point of the chain, or None. Returns (run, sensitivities, solution, warm-start
+    note, report for summary.json, Ipopt log text slice)."""
+    from ..run import solve_continued
+
+    log = log_dir / f"worker-{os.getpid()}-{abs(hash(study.build_key(point))) % 10**8}.log"
+    params = study.parameter_values(point)
+    cached = _cached(study, point)
+    report: dict = {}
+    if point.start is not None:  # multi-start: this start's guess, cold
+        run, sens = _build(study, point, log)
+        piece = _LogSlice(run.solver.settings.output_file)
+        sol = run.solve(guess=run.default_guess(study.starts[point.start]), parameters=params)
+        return run, sens, sol, "cold", report, piece
+    if previous is None:
+        if cached is not None:  # a new chain head on an NLP this worker already built
+            run, sens = cached
+            piece = _LogSlice(run.solver.settings.output_file)
+            spec = run.spec
+            if spec.mesh.refine_from or spec.guess.get("starts"):
+                run, sol, report = solve_continued(_spec(study, point), log_dir=log_dir, output_file=str(log),
+                                                   print_level=0)
+            else:
+                sol = run.solve(parameters=params)
+            return run, sens, sol, "cold", report, piece
+        piece = _LogSlice(str(log))
+        run, sol, report = solve_continued(_spec(study, point), log_dir=log_dir, output_file=str(log), print_level=0)
+        run, sens = _build(study, point, log, run)
+        return run, sens, sol, "cold", report, piece
+    prev_sol, prev_k, prev_sig = previous
+    run, sens = _build(study, point, log)
+    piece = _LogSlice(run.solver.settings.output_file)
+    if prev_sig == layout_signature(run.nlp) and prev_sol.w is not None:
+        return run, sens, run.solve(warm=prev_sol, parameters=params), str(prev_k), report, piece
+    return run, sens, run.solve(guess=prev_sol.unseal(), parameters=params), f"interpolated from {prev_k}", report, piece
+
+
+def _sensitivity_entry(study: StudySpec, point: Point, run, sens, sol) -> dict:
+    """summary.json ``study.sensitivity``: the expressions' values and, per parameter axis,
+    their derivatives ``d(<expr>)/d(<column>)``."""
+    if sens is None or not sol.success:
+        return {}
+    axes = [a for a in study.axes if a.kind == "parameter"]
+    chosen = [run.nlp.p_names.index(a.nlp_name) for a in axes]
+    r = sens.at(sol, run.parameter_vector(study.parameter_values(point)), chosen)
+    derivs = {f"d({name})/d({a.column})": float(d[j]) for name, d in r.derivatives.items()
+              for j, a in enumerate(axes)}
+    return {"values": r.values, "derivatives": derivs, "error": r.error, "active_bounds": r.n_active_bounds,
+            "active_constraints": r.n_active_constraints}
+
+
+def run_chain(study: StudySpec, chain: Sequence[int], run_dir: str,
+              on_point: Callable[[int, dict], None] | None = None) -> list[int]:
+    """Solve a chain's points in order (a Dask task, or called in-process), writing each one
+    atomically to ``points/<k>/``. Points already written (a resumed study or a retried task)
+    are skipped, and a converged one among them is the next point's warm start. Returns the
+    chain's point indices."""
+    from ..io.results import read_run_solution, write_run
+    from ..run import summary
+
+    run_dir = Path(run_dir)
+    log_dir = run_dir / "logs"
+    log_dir.mkdir(parents=True, exist_ok=True)
+    previous = None
+    for k in chain:
+        point = study.points[k]
+        folder = point_folder(run_dir, k)
+        if (folder / "summary.json").is_file():
+            info = json.loads((folder / "summary.json").read_text())
+            if info.get("status") == "success":
+                previous = (read_run_solution(folder), k, info.get("study", {}).get("layout"))
+            continue
+        for stale in folder.parent.glob(f".tmp-{k:04d}-*"):  # a killed attempt's partial files
+            shutil.rmtree(stale, ignore_errors=True)
+        t0 = time.perf_counter()
+        run, sens, sol, warm, report, piece = solve_point(study, point, previous, log_dir)
+        info = {**summary(run, sol, time.perf_counter() - t0), **report}
+        info["study"] = {"point": k, "values": dict(zip([a.column for a in study.axes], point.values)),
+                         "start": point.start, "warm_start": warm, "layout": layout_signature(run.nlp),
+                         "sensitivity": _sensitivity_entry(study, point, run, sens, sol)}
+        tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{k:04d}-", dir=folder.parent))
+        try:
+            piece.copy_to(tmp / "ipopt.log")
+            write_run(tmp, folder, run, sol, info, figures=study.figures)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        if sol.success:
+            previous = (sol, k, info["study"]["layout"])
+        if on_point is not None:
+            on_point(k, info)
+    return list(chain)
