@@ -39,7 +39,14 @@ def check_study(study: StudySpec):
     from ..problem.problem import build_problem
     from .sensitivity import check_name
 
-    problem = build_problem(load_spec(study.problem, study.problem_overrides(study.points[0])))
+    try:
+        problem = build_problem(load_spec(study.problem, study.problem_overrides(study.points[0])))
+    except InputError as exc:  # a swept quantity's error names the study's key, not the parameter made of it
+        for axis in study.axes:
+            if axis.kind == "parameter" and f"parameters.{axis.nlp_name}" in exc.where:
+                raise InputError(f"{study.file}: parameters.{axis.path}", f"{exc.message} (in {study.problem})") \
+                    from None
+        raise
     for name in study.sensitivities:
         check_name(problem, name, f"{study.file}: sensitivities")
     return problem

@@ -24,6 +24,15 @@ PROBLEMS = sorted(p for p in (ROOT / "problems").rglob("*.yaml") if not p.parent
 @pytest.mark.parametrize("path", PROBLEMS, ids=lambda p: str(p.relative_to(ROOT / "problems")))
 def test_problem_loads_and_builds(path):
     text = path.read_text()
+    if yaml.safe_load(text).get("kind") == "study":  # a study: its plan, and its base problem at the first point
+        from ocp.study.runner import check_study
+        from ocp.study.spec import load_study_spec
+
+        assert text.startswith("# Study:"), "study files start with the header comment"
+        study = load_study_spec(path)
+        check_study(study)
+        assert study.points and sorted(k for c in study.chains for k in c) == list(range(len(study.points)))
+        return
     assert text.startswith("# Objective:"), "problem files start with the header comment"
     for word in ("Introduction:", "States:", "Controls:", "Parameters:"):
         assert f"# {word}" in text
