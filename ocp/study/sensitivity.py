@@ -5,20 +5,26 @@ with CasADi's Lagrangian ``L = f + λ_gᵀ g + λ_wᵀ w``:
 
 * **objective** (envelope theorem): ``df*/dp = ∂L/∂p = ∂f/∂p + λ_gᵀ ∂g/∂p`` (bounds on ``w``
   are numbers, so they do not depend on ``p``); no linear solve.
-* **any expression** ``m(w, p)`` (parametric NLP sensitivity, Fiacco 1976): with the active set
-  ``A`` (equality rows, and inequality rows and bounds whose multiplier exceeds their distance
-  from the bound, :func:`active_set`) held fixed, differentiate the KKT conditions:
+* **any expression** ``m(w, p)`` (parametric NLP sensitivity, Fiacco 1976, in the
+  interior-point form of sIPOPT, Pirnay et al. 2012): differentiate the primal-dual optimality
+  conditions of Ipopt's barrier problem at the solution,
 
-      [ H_FF   J_AFᵀ ] [dw_F/dp]     [ ∇²_wp L_F ]
-      [ J_AF   0     ] [dλ_A/dp] = − [ ∂g_A/∂p   ]
+      [ H + Σ_w   Jᵀ  ] [dw/dp]     [ ∇²_wp L ]
+      [ J         −D  ] [dλ/dp] = − [ ∂g/∂p   ]
 
-  where F are the variables not at an active bound (those stay at their bound: dw = 0), H the
-  Hessian of the Lagrangian, J the constraint Jacobian. Then ``dm/dp = ∂m/∂w dw/dp + ∂m/∂p``.
-  One sparse LU factorization serves every parameter and expression.
+  with H the Hessian of the Lagrangian, J the constraint Jacobian, Σ_w = |λ_w|/s_w for the
+  variable bounds and D = s_g/|λ_g| for inequality rows (0 for equalities), s the distance
+  from the bound the multiplier's sign points to (:func:`barrier_weights`). No active set is
+  guessed: an active bound (large λ, tiny s) fixes its variable, an inactive row (tiny λ) drops
+  out, and a weakly active one (λ and s both small, where the derivative depends on the
+  direction) keeps its barrier weight — the same smoothing that re-solves at the same
+  tolerance see. Rows and variables clearly at either end (weights beyond
+  :data:`DECIDED`) are removed exactly. Then ``dm/dp = ∂m/∂w dw/dp + ∂m/∂p``; one sparse LU
+  factorization serves every parameter and expression.
 
 Every derivative is CasADi AD of the NLP's own expressions; the Hessian and Jacobian are the
-solver's (per-point derivatives when the problem uses them). Valid where the active set is
-locally constant (strict complementarity) and the KKT matrix regular; a singular matrix is
+solver's (per-point derivatives when the problem uses them). Dependent active constraints get
+Ipopt's remedy (a small −δ·I with iterative refinement); a matrix that stays singular is
 reported, never papered over. The problem's ``solver.tolerance`` bounds the accuracy: verify
 against re-solves at tight tolerance (tests/integration/test_study.py does).
 """
@@ -98,14 +104,20 @@ class Sensitivity:
     error: str | None = None
 
 
-def active_set(value, lower, upper, lam) -> np.ndarray:
-    """Rows held at a bound: equalities, and inequalities whose multiplier exceeds their
-    distance from the nearer bound (an interior-point optimum has λ·s ≈ μ, so an active row
-    has a large λ and a tiny s, an inactive one the reverse)."""
+#: barrier weights beyond which a bound or row counts as decided: Σ_w above it fixes the
+#: variable, a row's D = 1/Σ_g above it drops the row
+DECIDED = 1e8
+
+
+def barrier_weights(value, lower, upper, lam) -> np.ndarray:
+    """|λ|/s per row: s the distance from the bound that λ's sign points to (CasADi: λ > 0 the
+    upper bound, λ < 0 the lower); inf for an equality (lower = upper), 0 where λ = 0. At an
+    interior-point optimum λ·s ≈ μ: large for an active row, tiny for an inactive one."""
     value, lower, upper, lam = (np.asarray(a, float) for a in (value, lower, upper, lam))
-    with np.errstate(invalid="ignore"):
-        dist = np.minimum(np.abs(value - lower), np.abs(upper - value))
-    return (lower == upper) | (np.abs(lam) > dist)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.where(lam > 0, upper - value, value - lower)
+        out = np.where(lam == 0, 0.0, np.abs(lam) / np.maximum(s, 1e-300))
+    return np.where(lower == upper, np.inf, out)
 
 
 class Sensitivities:
@@ -150,31 +162,69 @@ class Sensitivities:
         if not cols:
             return Sensitivity(values, out)
         g_val = np.array(nlp._g_function(w, p)).ravel()
-        act_g = active_set(g_val, nlp.lbg, nlp.ubg, lam_g)
-        act_w = active_set(w, nlp.lbw, nlp.ubw, lam_w)
+        sig_w = barrier_weights(w, nlp.lbw, nlp.ubw, lam_w)
+        sig_g = barrier_weights(g_val, nlp.lbg, nlp.ubg, lam_g)
         H, J = (_sparse(a) for a in self._second_order(w, p, lam_g))
         if (sps.triu(H) != H).nnz == 0:  # upper triangle: mirror it
             H = H + sps.triu(H, 1).T
-        free, rows = np.flatnonzero(~act_w), np.flatnonzero(act_g)
+        free, rows = np.flatnonzero(sig_w <= DECIDED), np.flatnonzero(sig_g >= 1.0 / DECIDED)
         J_AF = J.tocsr()[rows][:, free]
-        K = sps.bmat([[H.tocsr()[free][:, free], J_AF.T], [J_AF, None]], format="csc")
+        J_AF.eliminate_zeros()
+        # an equality on fixed variables only (e.g. left = right excitation, both at their
+        # bound) holds by dw = 0 on them: drop it, or the KKT matrix has a zero row
+        live = (np.diff(J_AF.indptr) > 0) | np.isfinite(sig_g[rows])
+        rows, J_AF = rows[live], J_AF[live]
+        info = dict(n_active_bounds=int(nlp.n_variables - free.size), n_active_constraints=int(rows.size))
+        with np.errstate(divide="ignore"):
+            D = np.where(np.isfinite(sig_g[rows]), 1.0 / sig_g[rows], 0.0)
+        H_FF = H.tocsr()[free][:, free] + sps.diags(sig_w[free])
         rhs = -sps.vstack([L_wp.tocsr()[free], g_p.tocsr()[rows]]).toarray()
-        info = dict(n_active_bounds=int(act_w.sum()), n_active_constraints=int(rows.size))
-        try:
-            sol_kkt = spla.splu(K).solve(rhs)
-        except RuntimeError as exc:  # exactly singular
+        sol_kkt, note = _solve_kkt(H_FF, J_AF, D, rhs)
+        if sol_kkt is None:
             return Sensitivity(values, {**out, "objective": envelope} if "objective" in out else out,
-                               error=f"KKT matrix singular ({exc})", **info)
-        residual = np.linalg.norm(K @ sol_kkt - rhs) / max(1.0, np.linalg.norm(rhs))
-        if not np.all(np.isfinite(sol_kkt)) or residual > 1e-6:
-            return Sensitivity(values, {**out, "objective": envelope} if "objective" in out else out,
-                               error=f"KKT matrix numerically singular (relative residual {residual:.1e})", **info)
+                               error=note, **info)
         dw = np.zeros((nlp.n_variables, len(cols)))
         dw[free] = sol_kkt[:free.size]
         dm = m_w @ dw + m_p.toarray()
         for k, n in enumerate(self.names):
             out[n] = envelope if n == "objective" else np.asarray(dm[k]).ravel()
         return Sensitivity(values, out, **info)
+
+
+#: the constraint block's regularization −δ·I (relative to the largest KKT entry) tried when the
+#: active constraints are linearly dependent, as Ipopt does (its δ_c)
+REGULARIZATION = 1e-10
+#: iterative-refinement steps after a regularized solve
+REFINEMENTS = 5
+#: largest relative residual of the KKT solve accepted as a solution
+KKT_RESIDUAL = 1e-6
+
+
+def _solve_kkt(H_FF, J_AF, D, rhs):
+    """(solution, None), or (None, why) when the KKT system has no reliable solution. Dependent
+    active constraints (a singular matrix) get Ipopt's remedy, a small −δ·I on the constraint
+    block; the result is accepted only if it solves the unregularized system."""
+    K = sps.bmat([[H_FF, J_AF.T], [J_AF, -sps.diags(D)]], format="csc")
+    scale = max(1.0, np.linalg.norm(rhs))
+    try:
+        x = spla.splu(K).solve(rhs)
+    except RuntimeError:
+        x = None
+    if x is None or not np.all(np.isfinite(x)) or np.linalg.norm(K @ x - rhs) > KKT_RESIDUAL * scale:
+        n_c = J_AF.shape[0]
+        delta = REGULARIZATION * max(abs(K).max(), 1.0)
+        D = sps.block_diag([sps.csc_matrix(H_FF.shape), -delta * sps.eye(n_c)], format="csc")
+        try:
+            lu = spla.splu(K + D)
+        except RuntimeError as exc:
+            return None, f"KKT matrix singular, also regularized ({exc})"
+        x = lu.solve(rhs)
+        for _ in range(REFINEMENTS):  # iterative refinement towards the unregularized system
+            x = x + lu.solve(rhs - K @ x)
+        residual = np.linalg.norm(K @ x - rhs) / scale
+        if not np.all(np.isfinite(x)) or residual > KKT_RESIDUAL:
+            return None, f"KKT matrix singular (regularized solve leaves relative residual {residual:.1e})"
+    return x, None
 
 
 def _sparse(a) -> sps.csc_matrix:
@@ -185,4 +235,4 @@ def _sparse(a) -> sps.csc_matrix:
     return sps.csc_matrix((np.array(dm.nonzeros()), rows, colind), shape=dm.shape)
 
 
-__all__ = ["SPECIAL", "Sensitivities", "Sensitivity", "active_set", "check_name", "expression"]
+__all__ = ["SPECIAL", "Sensitivities", "Sensitivity", "barrier_weights", "check_name", "expression"]

@@ -12,7 +12,9 @@
       goals.effort.weight: {range: [0.05, 0.2, 4]}                         # lo, hi, n (both ends included)
       mesh.intervals: {values: [20, 30]}                                   # any other key: rebuilt per value
     combine: grid                    # grid: every combination (default) | zip: the i-th values together
-    chains: 1                        # continuation chains (contiguous runs of points), solved in parallel
+    order: snake                     # snake: along the grid, turning at each row's end (default) |
+                                     # outward: from the grid's centre point outward
+    chains: 1                        # continuation chains (contiguous runs of the order), solved in parallel
     sensitivities: [objective, final_time, goals.effort, com_apex_height@final]
     figures: false                   # each point's own figures (sinew show makes them later)
 
@@ -40,8 +42,8 @@ import numpy as np
 from ..errors import InputError
 from ..yamlio import Reader, beside, describe, read_yaml
 
-TOP_KEYS = ("kind", "name", "problem", "set", "parameters", "combine", "chains", "sensitivities", "starts",
-            "figures")
+TOP_KEYS = ("kind", "name", "problem", "set", "parameters", "combine", "order", "chains", "sensitivities",
+            "starts", "figures")
 #: the problem's own guess among a multi-start's starts
 OWN_GUESS = "problem guess"
 
@@ -72,6 +74,7 @@ class Point:
     index: int
     values: tuple          # one per axis
     start: str | None = None   # multi-start: the start's name
+    grid: tuple = ()       # the value's index per axis (warm starts come from the nearest solved point)
 
 
 @dataclass(frozen=True)
@@ -273,7 +276,15 @@ def load_study_spec(path: str | Path, overrides: Mapping[str, Any] | None = None
             order = [(i,) * len(axes) for i in range(n.pop())]
         else:
             order = _snake([len(a.values) for a in axes])
-        points = tuple(Point(k, tuple(a.values[i] for a, i in zip(axes, idx))) for k, idx in enumerate(order))
+        how = data.get("order", "snake")
+        if how not in ("snake", "outward"):
+            r.fail("order", f"expected snake or outward, got {describe(how)}")
+        if how == "outward":  # by distance from the centre point, ties in snake order
+            centre = np.array(order[len(order) // 2], float) if combine == "zip" else \
+                np.array([(len(a.values) - 1) / 2 for a in axes])
+            order = sorted(order, key=lambda idx: float(np.abs(np.array(idx) - centre).sum()))
+        points = tuple(Point(k, tuple(a.values[i] for a, i in zip(axes, idx)), grid=tuple(idx))
+                       for k, idx in enumerate(order))
         n_chains = data.get("chains", 1)
         if isinstance(n_chains, bool) or not isinstance(n_chains, int) or not 1 <= n_chains <= len(points):
             r.fail("chains", f"expected a number of chains from 1 to {len(points)} (the points), got "

@@ -8,7 +8,8 @@ points are done, ``study.csv``, ``study.json`` and ``figures/`` (ocp/study/resul
 
 In each worker process a problem is built once per set of rebuilt keys (points differing
 only in NLP parameter values share the NLP, its solvers and its sensitivity Functions). Along a
-chain, point k starts from the last converged point j:
+chain, point k starts from the converged point j of the chain nearest to it on the grid (the
+fewest steps along the axes; of equally near ones the latest solved):
 
 * same NLP layout (the same variables and constraint labels): a primal-dual warm start from
   j's ``w``, ``lam_w``, ``lam_g`` with Ipopt's warm-start options (``warm_start`` = j);
@@ -93,7 +94,7 @@ class _LogSlice:
 
 
 def solve_point(study: StudySpec, point: Point, previous, log_dir: Path):
-    """Solve one point. `previous` is (solution, point index, layout signature) of the last
+    """Solve one point. `previous` is (solution, point index, layout signature) of the nearest
     converged point of the chain, or None. Returns (run, sensitivities, solution, warm-start
     note, report for summary.json, Ipopt log text slice)."""
     from ..run import solve_continued
@@ -144,6 +145,15 @@ def _sensitivity_entry(study: StudySpec, point: Point, run, sens, sol) -> dict:
             "active_constraints": r.n_active_constraints}
 
 
+def _nearest(study: StudySpec, point: Point, solved: dict[int, tuple]):
+    """The solved point nearest to `point` on the grid (L1 steps; ties: the latest solved)."""
+    if not solved:
+        return None
+    order = list(solved)
+    return solved[min(order, key=lambda j: (sum(abs(a - b) for a, b in zip(study.points[j].grid, point.grid)),
+                                            -order.index(j)))]
+
+
 def run_chain(study: StudySpec, chain: Sequence[int], run_dir: str,
               on_point: Callable[[int, dict], None] | None = None) -> list[int]:
     """Solve a chain's points in order (a Dask task, or called in-process), writing each one
@@ -156,15 +166,16 @@ def run_chain(study: StudySpec, chain: Sequence[int], run_dir: str,
     run_dir = Path(run_dir)
     log_dir = run_dir / "logs"
     log_dir.mkdir(parents=True, exist_ok=True)
-    previous = None
+    solved: dict[int, tuple] = {}  # converged points of this chain: k -> (solution, k, layout signature)
     for k in chain:
         point = study.points[k]
         folder = point_folder(run_dir, k)
         if (folder / "summary.json").is_file():
             info = json.loads((folder / "summary.json").read_text())
             if info.get("status") == "success":
-                previous = (read_run_solution(folder), k, info.get("study", {}).get("layout"))
+                solved[k] = (read_run_solution(folder), k, info.get("study", {}).get("layout"))
             continue
+        previous = _nearest(study, point, solved)
         for stale in folder.parent.glob(f".tmp-{k:04d}-*"):  # a killed attempt's partial files
             shutil.rmtree(stale, ignore_errors=True)
         t0 = time.perf_counter()
@@ -181,7 +192,7 @@ def run_chain(study: StudySpec, chain: Sequence[int], run_dir: str,
             shutil.rmtree(tmp, ignore_errors=True)
             raise
         if sol.success:
-            previous = (sol, k, info["study"]["layout"])
+            solved[k] = (sol, k, info["study"]["layout"])
         if on_point is not None:
             on_point(k, info)
     return list(chain)

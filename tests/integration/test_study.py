@@ -18,7 +18,7 @@ import yaml
 from ocp.cli import main
 from ocp.problem.phases import load_spec
 from ocp.run import Run
-from ocp.study.sensitivity import Sensitivities, active_set
+from ocp.study.sensitivity import Sensitivities, barrier_weights
 from ocp.study.spec import load_study_spec
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -45,7 +45,7 @@ def test_sensitivities_equal_central_differences_of_tight_resolves():
     assert sol.success
     p = run.parameter_vector()
     exact = sens.at(sol, p, [0, 1, 2])
-    assert exact.error is None and exact.n_active_bounds > 0  # the torque saturates: bounds are active
+    assert exact.error is None and exact.n_active_bounds > 0  # the torque saturates: bounds fix variables
     for j, name in enumerate(run.nlp.p_names):
         h = 1e-4 * max(1.0, abs(p[j]))
         ends = []
@@ -64,11 +64,14 @@ def test_sensitivities_equal_central_differences_of_tight_resolves():
                        exact.derivatives["goals.effort"] + exact.derivatives["goals.time"], rtol=1e-6)
 
 
-def test_active_set_separates_active_from_inactive_rows():
-    value = np.array([0.0, 0.5, 1.0 - 1e-11, 2.0])
-    lower, upper = np.array([0.0, 0.0, 0.0, 2.0]), np.array([1.0, 1.0, 1.0, 2.0])
-    lam = np.array([-0.3, 1e-11, 0.7, 0.0])
-    assert active_set(value, lower, upper, lam).tolist() == [True, False, True, True]
+def test_barrier_weights_follow_the_multiplier_sign():
+    """|λ|/s with s measured from the bound λ's sign points to; equalities infinite."""
+    value = np.array([0.0 + 1e-9, 0.5, 1.0 - 1e-11, 2.0, 0.25])
+    lower, upper = np.array([0.0, 0.0, 0.0, 2.0, 0.0]), np.array([1.0, 1.0, 1.0, 2.0, 1.0])
+    lam = np.array([-0.3, 1e-11, 0.7, 0.0, 0.0])
+    sig = barrier_weights(value, lower, upper, lam)
+    assert sig[0] == pytest.approx(0.3 / 1e-9) and sig[1] == pytest.approx(1e-11 / 0.5)
+    assert sig[2] == pytest.approx(0.7 / 1e-11, rel=1e-4) and sig[3] == np.inf and sig[4] == 0.0
 
 
 def test_relative_parameter_is_a_factor_of_the_nominal():
@@ -224,12 +227,12 @@ def test_dask_workers_survive_killed_workers(tmp_path):
         written = None
         while time.time() < deadline and written is None:
             time.sleep(0.1)
-            points = list((tmp_path / "res").glob("pendulum_mass/*/points/*/summary.json"))
+            points = [p for p in (tmp_path / "res").glob("pendulum_mass/*/points/[0-9]*/summary.json")]
             workers = [c for c in _children(proc.pid) if "spawn_main" in " ".join(c.cmdline())]
             if 1 <= len(points) <= 6 and len(workers) >= 2:
                 for victim in workers:
                     victim.send_signal(signal.SIGKILL)
-                written = {p.parent.name: p.stat().st_mtime_ns for p in points}
+                written = {p.parent.name: p.stat().st_mtime_ns for p in points}  # complete: renamed into place
         out, err = proc.communicate(timeout=300)
     finally:
         if proc.poll() is None:
