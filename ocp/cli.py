@@ -135,6 +135,10 @@ def _check_study(args) -> int:
         print(f"  {a.column}: {', '.join(f'{v:g}' if isinstance(v, float) else str(v) for v in a.values)} ({how})")
     for name in study.starts:
         print(f"  start: {name}")
+    for i, chain in enumerate(study.chains if study.axes else ()):
+        order = "; ".join(", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in study.points[k].values)
+                          for k in chain)
+        print(f"  chain {i + 1} ({'warm-started' if study.warm_start else 'every point cold'}): {order}")
     if study.sensitivities:
         print(f"  sensitivities: {', '.join(study.sensitivities)}")
     return 0

@@ -102,6 +102,10 @@ class Sensitivity:
     n_active_bounds: int = 0
     n_active_constraints: int = 0
     error: str | None = None
+    #: the primal and constraint-multiplier derivatives (n_w × n_chosen, n_g × n_chosen), for a
+    #: first-order predictor of a neighbouring optimum; None with an error
+    dw: np.ndarray | None = None
+    dlam_g: np.ndarray | None = None
 
 
 #: barrier weights beyond which a bound or row counts as decided: Σ_w above it fixes the
@@ -185,10 +189,12 @@ class Sensitivities:
                                error=note, **info)
         dw = np.zeros((nlp.n_variables, len(cols)))
         dw[free] = sol_kkt[:free.size]
+        dlam = np.zeros((nlp.n_constraints, len(cols)))
+        dlam[rows] = sol_kkt[free.size:]
         dm = m_w @ dw + m_p.toarray()
         for k, n in enumerate(self.names):
             out[n] = envelope if n == "objective" else np.asarray(dm[k]).ravel()
-        return Sensitivity(values, out, **info)
+        return Sensitivity(values, out, **info, dw=dw, dlam_g=dlam)
 
 
 #: the constraint block's regularization −δ·I (relative to the largest KKT entry) tried when the

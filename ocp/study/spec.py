@@ -15,6 +15,7 @@
     order: snake                     # snake: along the grid, turning at each row's end (default) |
                                      # outward: from the grid's centre point outward
     chains: 1                        # continuation chains (contiguous runs of the order), solved in parallel
+    warm_start: true                 # false: every point solved cold, as `sinew solve` would (a reference)
     sensitivities: [objective, final_time, goals.effort, com_apex_height@final]
     figures: false                   # each point's own figures (sinew show makes them later)
 
@@ -42,8 +43,8 @@ import numpy as np
 from ..errors import InputError
 from ..yamlio import Reader, beside, describe, read_yaml
 
-TOP_KEYS = ("kind", "name", "problem", "set", "parameters", "combine", "order", "chains", "sensitivities",
-            "starts", "figures")
+TOP_KEYS = ("kind", "name", "problem", "set", "parameters", "combine", "order", "chains", "warm_start",
+            "sensitivities", "starts", "figures")
 #: the problem's own guess among a multi-start's starts
 OWN_GUESS = "problem guess"
 
@@ -90,6 +91,7 @@ class StudySpec:
     starts: dict[str, dict | None] = field(default_factory=dict)   # multi-start: name -> guess settings
     figures: bool = False
     resolved: dict = field(default_factory=dict)
+    warm_start: bool = True
 
     @property
     def multistart(self) -> bool:
@@ -295,9 +297,10 @@ def load_study_spec(path: str | Path, overrides: Mapping[str, Any] | None = None
     if not isinstance(sens, list) or not all(isinstance(s, str) for s in sens):
         r.fail("sensitivities", f"expected a list of names, got {describe(sens)}")
     figures = r.boolean(data.get("figures", False), "figures")
+    warm = r.boolean(data.get("warm_start", True), "warm_start")
     name = r.name(data.get("name", Path(file).stem), "name")
     return StudySpec(name, file, str(problem), dict(sets), tuple(axes), points, chains, tuple(sens), starts,
-                     figures, data)
+                     figures, data, warm)
 
 
 __all__ = ["Axis", "OWN_GUESS", "Point", "StudySpec", "load_study_spec"]

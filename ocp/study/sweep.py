@@ -175,7 +175,7 @@ def run_chain(study: StudySpec, chain: Sequence[int], run_dir: str,
             if info.get("status") == "success":
                 solved[k] = (read_run_solution(folder), k, info.get("study", {}).get("layout"))
             continue
-        previous = _nearest(study, point, solved)
+        previous = _nearest(study, point, solved) if study.warm_start else None
         for stale in folder.parent.glob(f".tmp-{k:04d}-*"):  # a killed attempt's partial files
             shutil.rmtree(stale, ignore_errors=True)
         t0 = time.perf_counter()

@@ -31,6 +31,7 @@ LAYERS = [
     ("run", ("ocp.run", "ocp.phased")),
     ("results", ("ocp.io", "ocp.io.results")),
     ("static", ("ocp.static",)),
+    ("study", ("ocp.study",)),
     ("cli", ("ocp.cli", "ocp.__main__")),
 ]
 
