@@ -77,7 +77,8 @@ class Dynamics:
             target = canonical_target(par.target)
             if target.startswith("goals."):  # a goal's number: bound by the goal (ocp/problem/goals.py)
                 continue
-            matches = fnmatch.filter(targets, target) if "*" in target else [t for t in targets if t == target]
+            matches = [t for t in targets if any(fnmatch.fnmatchcase(t, alt) for alt in alternatives(target))] \
+                if set("*{") & set(target) else [t for t in targets if t == target]
             if not matches:
                 raise InputError(f"{par.where}.target", f"unknown parameter target '{par.target}'" +
                                  suggest(target, targets, "targets"))
@@ -250,6 +251,16 @@ class MusculoskeletalDynamics(Dynamics):
 
 #: the model-file sections of the path form of parameter targets and their slash prefixes
 _TARGET_SECTIONS = {"muscles": "muscle", "bodies": "body", "contact.spheres": "contact"}
+
+
+def alternatives(pattern: str) -> list[str]:
+    """A target pattern's brace alternatives expanded: ``muscle/{soleus,gastroc}_*/x`` is
+    ``muscle/soleus_*/x`` and ``muscle/gastroc_*/x`` (one parameter for all their matches)."""
+    m = re.search(r"\{([^{}]*)\}", pattern)
+    if m is None:
+        return [pattern]
+    return [alt for choice in m.group(1).split(",")
+            for alt in alternatives(pattern[:m.start()] + choice + pattern[m.end():])]
 
 
 def canonical_target(target: str) -> str:

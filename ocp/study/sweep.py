@@ -12,7 +12,9 @@ chain, point k starts from the converged point j of the chain nearest to it on t
 fewest steps along the axes; of equally near ones the latest solved):
 
 * same NLP layout (the same variables and constraint labels): a primal-dual warm start from
-  j's ``w``, ``lam_w``, ``lam_g`` with Ipopt's warm-start options (``warm_start`` = j);
+  j's ``w``, ``lam_w``, ``lam_g`` with Ipopt's warm-start options (``warm_start`` = j), moved
+  along j's exact sensitivities to k's parameter values first (a first-order predictor,
+  ``w_j + dw/dp Δp``, ``λ_j + dλ/dp Δp``) when j computed them in this process;
 * another layout (e.g. a swept mesh size): j's trajectory interpolated onto k's grid, a cold
   start (``interpolated from j``) — never a warm start with vectors of another NLP;
 * no converged point yet (a chain's head): the problem's own start, as ``sinew solve`` does it
@@ -72,8 +74,8 @@ def _build(study: StudySpec, point: Point, log: Path, run=None):
     if key not in _RUNS:
         if run is None:
             run = Run.build(_spec(study, point), output_file=str(log), print_level=0)
-        sens = Sensitivities(run, list(study.sensitivities), f"{study.file}: sensitivities") \
-            if study.sensitivities else None
+        wanted = study.sensitivities or study.predictor and any(a.kind == "parameter" for a in study.axes)
+        sens = Sensitivities(run, list(study.sensitivities), f"{study.file}: sensitivities") if wanted else None
         _RUNS[key] = (run, sens)
     return _RUNS[key]
 
@@ -94,8 +96,9 @@ class _LogSlice:
 
 
 def solve_point(study: StudySpec, point: Point, previous, log_dir: Path):
-    """Solve one point. `previous` is (solution, point index, layout signature) of the nearest
-    converged point of the chain, or None. Returns (run, sensitivities, solution, warm-start
+    """Solve one point. `previous` is (solution, point index, layout signature, predictor) of
+    the nearest converged point of the chain, or None; the predictor is (dw/dp, dλ_g/dp, the
+    parameter values there) or None. Returns (run, sensitivities, solution, warm-start
     note, report for summary.json, Ipopt log text slice)."""
     from ..run import solve_continued
 
@@ -123,26 +126,43 @@ def solve_point(study: StudySpec, point: Point, previous, log_dir: Path):
         run, sol, report = solve_continued(_spec(study, point), log_dir=log_dir, output_file=str(log), print_level=0)
         run, sens = _build(study, point, log, run)
         return run, sens, sol, "cold", report, piece
-    prev_sol, prev_k, prev_sig = previous
+    prev_sol, prev_k, prev_sig, predictor = previous
     run, sens = _build(study, point, log)
     piece = _LogSlice(run.solver.settings.output_file)
     if prev_sig == layout_signature(run.nlp) and prev_sol.w is not None:
-        return run, sens, run.solve(warm=prev_sol, parameters=params), str(prev_k), report, piece
+        start = prev_sol
+        if predictor is not None:
+            dw, dlam, p_prev = predictor
+            step = _axis_values(study, run, params) - p_prev
+            start = prev_sol.replace(w=prev_sol.w + dw @ step, lam_g=prev_sol.lam_g + dlam @ step)
+        return run, sens, run.solve(warm=start, parameters=params), str(prev_k), report, piece
     return run, sens, run.solve(guess=prev_sol.unseal(), parameters=params), f"interpolated from {prev_k}", report, piece
 
 
-def _sensitivity_entry(study: StudySpec, point: Point, run, sens, sol) -> dict:
-    """summary.json ``study.sensitivity``: the expressions' values and, per parameter axis,
-    their derivatives ``d(<expr>)/d(<column>)``."""
+def _axis_values(study: StudySpec, run, params: dict) -> "np.ndarray":
+    """The NLP parameter axes' values at a point, in axis order."""
+    import numpy as np
+
+    p = run.parameter_vector(params)
+    return np.array([p[run.nlp.p_names.index(a.nlp_name)] for a in study.axes if a.kind == "parameter"])
+
+
+def _sensitivity_entry(study: StudySpec, point: Point, run, sens, sol) -> tuple[dict, tuple | None]:
+    """(summary.json ``study.sensitivity``: the expressions' values and, per parameter axis,
+    their derivatives ``d(<expr>)/d(<column>)``; the predictor (dw/dp, dλ_g/dp, axis values)
+    for the next points, or None)."""
     if sens is None or not sol.success:
-        return {}
+        return {}, None
     axes = [a for a in study.axes if a.kind == "parameter"]
     chosen = [run.nlp.p_names.index(a.nlp_name) for a in axes]
-    r = sens.at(sol, run.parameter_vector(study.parameter_values(point)), chosen)
+    params = study.parameter_values(point)
+    r = sens.at(sol, run.parameter_vector(params), chosen)
     derivs = {f"d({name})/d({a.column})": float(d[j]) for name, d in r.derivatives.items()
               for j, a in enumerate(axes)}
-    return {"values": r.values, "derivatives": derivs, "error": r.error, "active_bounds": r.n_active_bounds,
-            "active_constraints": r.n_active_constraints}
+    entry = {"values": r.values, "derivatives": derivs, "error": r.error, "active_bounds": r.n_active_bounds,
+             "active_constraints": r.n_active_constraints}
+    predictor = (r.dw, r.dlam_g, _axis_values(study, run, params)) if r.dw is not None and axes else None
+    return entry, predictor
 
 
 def _nearest(study: StudySpec, point: Point, solved: dict[int, tuple]):
@@ -166,24 +186,25 @@ def run_chain(study: StudySpec, chain: Sequence[int], run_dir: str,
     run_dir = Path(run_dir)
     log_dir = run_dir / "logs"
     log_dir.mkdir(parents=True, exist_ok=True)
-    solved: dict[int, tuple] = {}  # converged points of this chain: k -> (solution, k, layout signature)
+    solved: dict[int, tuple] = {}  # converged points of this chain: k -> (solution, k, layout, predictor)
     for k in chain:
         point = study.points[k]
         folder = point_folder(run_dir, k)
         if (folder / "summary.json").is_file():
             info = json.loads((folder / "summary.json").read_text())
             if info.get("status") == "success":
-                solved[k] = (read_run_solution(folder), k, info.get("study", {}).get("layout"))
+                solved[k] = (read_run_solution(folder), k, info.get("study", {}).get("layout"), None)
             continue
         previous = _nearest(study, point, solved) if study.warm_start else None
         for stale in folder.parent.glob(f".tmp-{k:04d}-*"):  # a killed attempt's partial files
             shutil.rmtree(stale, ignore_errors=True)
         t0 = time.perf_counter()
         run, sens, sol, warm, report, piece = solve_point(study, point, previous, log_dir)
+        entry, predictor = _sensitivity_entry(study, point, run, sens, sol)
         info = {**summary(run, sol, time.perf_counter() - t0), **report}
         info["study"] = {"point": k, "values": dict(zip([a.column for a in study.axes], point.values)),
                          "start": point.start, "warm_start": warm, "layout": layout_signature(run.nlp),
-                         "sensitivity": _sensitivity_entry(study, point, run, sens, sol)}
+                         "sensitivity": entry}
         tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{k:04d}-", dir=folder.parent))
         try:
             piece.copy_to(tmp / "ipopt.log")
@@ -192,7 +213,7 @@ def run_chain(study: StudySpec, chain: Sequence[int], run_dir: str,
             shutil.rmtree(tmp, ignore_errors=True)
             raise
         if sol.success:
-            solved[k] = (sol, k, info["study"]["layout"])
+            solved[k] = (sol, k, info["study"]["layout"], predictor if study.predictor else None)
         if on_point is not None:
             on_point(k, info)
     return list(chain)

@@ -245,3 +245,62 @@ def test_dask_workers_survive_killed_workers(tmp_path):
     for name, mtime in written.items():  # finished before the kill: not solved again
         assert (run_dir / "points" / name / "summary.json").stat().st_mtime_ns == mtime
     assert all(r["status"] == "success" for r in _table(run_dir))
+
+
+@pytest.mark.slow
+def test_squat_jump_height_sensitivity_to_vasti_strength_equals_central_differences():
+    """d(apex height)/d(vasti F0 factor) of the 15-interval squat jump (one start), exact at a
+    1e-10 optimum, against central differences of 1e-10 re-solves (h = 1e-4), to 1e-4 relative;
+    the objective's envelope derivative too."""
+    jump = ROOT / "problems/jump/squat_jump_2d.yaml"
+    ov = {"mesh.intervals": 15, "guess.starts": {}, "solver.print_level": 0,
+          "parameters.vasti": {"target": "model.muscles.vasti_*.max_isometric_force", "value": 1.0, "relative": True}}
+    sol = Run.build(load_spec(jump, ov), print_level=0).solve()
+    assert sol.success
+    tight = Run.build(load_spec(jump, {**ov, "solver.tolerance": 1e-10, "solver.constraint_tolerance": 1e-10,
+                                       "solver.max_iterations": 3000}), print_level=0)
+    base = tight.solve(warm=sol)
+    assert base.success
+    names = ["com_apex_height@final", "objective"]
+    sens = Sensitivities(tight, names)
+    exact = sens.at(base, tight.parameter_vector(), [0])
+    assert exact.error is None
+    h, ends = 1e-4, []
+    for sign in (1, -1):
+        values = {"vasti": 1.0 + sign * h}
+        re_solve = tight.solve(warm=base, parameters=values)
+        assert re_solve.success
+        ends.append(np.array(sens._values(re_solve.w, tight.parameter_vector(values))).ravel())
+    fd = (ends[0] - ends[1]) / (2 * h)
+    assert fd[0] > 0.01  # stronger vasti, higher jump
+    for k, name in enumerate(names):
+        assert exact.derivatives[name][0] == pytest.approx(fd[k], rel=1e-4), name
+
+
+def test_brace_alternatives_bind_one_parameter_to_several_muscle_groups():
+    from ocp.dynamics.assembly import alternatives
+    from ocp.problem.problem import build_problem
+
+    assert alternatives("muscle/{soleus,gastroc}_*/x") == ["muscle/soleus_*/x", "muscle/gastroc_*/x"]
+    assert alternatives("a{1,2}b{3,4}") == ["a1b3", "a1b4", "a2b3", "a2b4"]
+    spec = load_spec(ROOT / "problems/jump/squat_jump_2d.yaml", {"parameters.achilles": {
+        "target": "model.muscles.{soleus,gastroc}_*.tendon_strain_at_one_norm_force", "value": 1.0,
+        "relative": True}})
+    model = build_problem(spec).model
+    assert sorted(t for t in model.bindings) == sorted(
+        f"muscle/{m}_{s}/tendon_strain_at_one_norm_force" for m in ("soleus", "gastroc") for s in "lr")
+
+
+def test_snake_and_outward_orders(tmp_path):
+    """Snake: consecutive grid points differ by one step of one parameter; outward: from the
+    centre by distance, so the middle value comes first."""
+    grid = load_study_spec(_study(tmp_path))
+    idx = [p.grid for p in grid.points]
+    assert sorted(idx) == [(i, j) for i in range(3) for j in range(3)]
+    assert all(sum(abs(a - b) for a, b in zip(u, v)) == 1 for u, v in zip(idx, idx[1:]))
+    line = load_study_spec(_study(tmp_path, parameters={"goals.effort.weight": [0.05, 0.1, 0.2, 0.4, 0.8]},
+                                  order="outward"))
+    assert [p.values[0] for p in line.points] == [0.2, 0.1, 0.4, 0.05, 0.8]
+    two = load_study_spec(_study(tmp_path, parameters={"goals.effort.weight": [0.05, 0.1, 0.2, 0.4, 0.8]},
+                                 chains=2))
+    assert two.chains == ((0, 1), (2, 3, 4)) or two.chains == ((0, 1, 2), (3, 4))
