@@ -118,6 +118,7 @@ class Muscles(Base):
         speed = -ca.mtimes(arms, s.v)  # dl/dt = (∂l/∂q) v = -R v
         symbolic = self._symbolic_properties(s)
         self.max_isometric_force = symbolic.get("max_isometric_force", ca.DM(self.muscles.params.max_isometric_force))
+        self.optimal_fiber_length = symbolic.get("optimal_fiber_length", ca.DM(self.muscles.params.optimal_fiber_length))
         if symbolic:
             values, xdot, residual = self._symbolic_forces(symbolic, act, exc, length, speed, x, u)
         else:
@@ -173,4 +174,22 @@ class Muscles(Base):
         for i, m in enumerate(self.names):
             for k in mu["values"]:
                 out[f"muscle/{m}/{k}"] = lambda i=i, k=k: mu["values"][k][i]
+            out[f"muscle/{m}/metabolic_rate"] = lambda i=i: self._metabolics(s)["total"][i]
+        out["muscle_metabolic_rates"] = lambda: self._metabolics(s)["total"]
+        out["metabolic_rate"] = lambda: ca.sum1(self._metabolics(s)["total"]) + self._metabolics(s)["basal"]
+        for part in ("activation", "maintenance", "shortening", "mechanical_work"):
+            out[f"metabolic_rate/{part}"] = lambda part=part: ca.sum1(self._metabolics(s)[part])
         return out
+
+    def _metabolics(self, s: System) -> dict:
+        """Bhargava et al. (2004) rates per muscle (W; ocp/model/metabolics.py) and the basal rate
+        of the whole body (W, at the model's nominal mass)."""
+        if getattr(self, "_metabolic_rates", None) is None:
+            from ..model.metabolics import Bhargava2004
+
+            model, v = Bhargava2004(), self.values["values"]
+            rates = model.rates(self.values["excitation"], self.values["activation"], v["active_fiber_force"],
+                                v["passive_fiber_force"], v["norm_fiber_length"], v["fiber_velocity"],
+                                self.max_isometric_force, self.optimal_fiber_length)
+            self._metabolic_rates = {**rates, "basal": model.basal_rate(s.skeleton.spec.total_mass)}
+        return self._metabolic_rates
