@@ -16,7 +16,7 @@
                                      # outward: from the grid's centre point outward
     chains: 1                        # continuation chains (contiguous runs of the order), solved in parallel
     warm_start: true                 # false: every point solved cold, as `sinew solve` would (a reference)
-    predictor: true                  # warm starts moved along the neighbour's exact sensitivities first
+    predictor: false                 # true: warm starts moved along the neighbour's exact sensitivities first
     sensitivities: [objective, final_time, goals.effort, com_apex_height@final]
     figures: false                   # each point's own figures (sinew show makes them later)
 
@@ -93,7 +93,7 @@ class StudySpec:
     figures: bool = False
     resolved: dict = field(default_factory=dict)
     warm_start: bool = True
-    predictor: bool = True
+    predictor: bool = False
 
     @property
     def multistart(self) -> bool:
@@ -300,7 +300,7 @@ def load_study_spec(path: str | Path, overrides: Mapping[str, Any] | None = None
         r.fail("sensitivities", f"expected a list of names, got {describe(sens)}")
     figures = r.boolean(data.get("figures", False), "figures")
     warm = r.boolean(data.get("warm_start", True), "warm_start")
-    predictor = r.boolean(data.get("predictor", True), "predictor")
+    predictor = r.boolean(data.get("predictor", False), "predictor")
     name = r.name(data.get("name", Path(file).stem), "name")
     return StudySpec(name, file, str(problem), dict(sets), tuple(axes), points, chains, tuple(sens), starts,
                      figures, data, warm, predictor)

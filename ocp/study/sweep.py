@@ -12,9 +12,10 @@ chain, point k starts from the converged point j of the chain nearest to it on t
 fewest steps along the axes; of equally near ones the latest solved):
 
 * same NLP layout (the same variables and constraint labels): a primal-dual warm start from
-  j's ``w``, ``lam_w``, ``lam_g`` with Ipopt's warm-start options (``warm_start`` = j), moved
-  along j's exact sensitivities to k's parameter values first (a first-order predictor,
-  ``w_j + dw/dp Δp``, ``λ_j + dλ/dp Δp``) when j computed them in this process;
+  j's ``w``, ``lam_w``, ``lam_g`` with Ipopt's warm-start options (``warm_start`` = j); with
+  ``predictor: true``, first moved along j's exact sensitivities towards k's parameter values
+  (``w_j + τ dw/dp Δp``, ``λ_j + τ dλ/dp Δp``, τ ≤ 1 keeping 1 % of every distance to the
+  bounds) when j computed them in this process;
 * another layout (e.g. a swept mesh size): j's trajectory interpolated onto k's grid, a cold
   start (``interpolated from j``) — never a warm start with vectors of another NLP;
 * no converged point yet (a chain's head): the problem's own start, as ``sinew solve`` does it
@@ -134,9 +135,20 @@ def solve_point(study: StudySpec, point: Point, previous, log_dir: Path):
         if predictor is not None:
             dw, dlam, p_prev = predictor
             step = _axis_values(study, run, params) - p_prev
-            start = prev_sol.replace(w=prev_sol.w + dw @ step, lam_g=prev_sol.lam_g + dlam @ step)
+            tau = _fraction_to_boundary(prev_sol.w, dw @ step, run.nlp.lbw, run.nlp.ubw)
+            start = prev_sol.replace(w=prev_sol.w + tau * (dw @ step), lam_g=prev_sol.lam_g + tau * (dlam @ step))
         return run, sens, run.solve(warm=start, parameters=params), str(prev_k), report, piece
     return run, sens, run.solve(guess=prev_sol.unseal(), parameters=params), f"interpolated from {prev_k}", report, piece
+
+
+def _fraction_to_boundary(w, step, lower, upper, keep: float = 0.99) -> float:
+    """The largest fraction (≤ 1) of `step` from `w` that keeps `keep` of every distance to the
+    bounds (a predictor step that crosses bounds would be clipped into an inconsistent point)."""
+    import numpy as np
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        frac = np.where(step > 0, (upper - w) / step, np.where(step < 0, (lower - w) / step, np.inf))
+    return float(min(1.0, keep * np.nanmin(frac, initial=np.inf)))
 
 
 def _axis_values(study: StudySpec, run, params: dict) -> "np.ndarray":

@@ -3,7 +3,7 @@
 #   from 0.8 to 1.8 m/s. The speed is the average_speed goal's target, an NLP parameter, so the
 #   six points share one NLP; the chain starts next to the problem's own 1.2 m/s and goes
 #   outward (1.2, 1.4, 1.0, 1.6, 0.8, 1.8 m/s), each point warm-started from its nearest solved
-#   neighbour's primal and dual solution (moved along its exact sensitivities). Reported per point: stride length (m), duration of the
+#   neighbour's primal and dual solution. Reported per point: stride length (m), duration of the
 #   half cycle (s), effort per distance, stance fraction and peak loads (summary metrics).
 # Sensitivities: d(objective)/d(speed) (envelope theorem) and d(final_time)/d(speed), exact.
 # Not yet: metabolic cost of transport (J/(kg m)); the U-shaped human curve needs a metabolic

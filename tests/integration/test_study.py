@@ -304,3 +304,15 @@ def test_snake_and_outward_orders(tmp_path):
     two = load_study_spec(_study(tmp_path, parameters={"goals.effort.weight": [0.05, 0.1, 0.2, 0.4, 0.8]},
                                  chains=2))
     assert two.chains == ((0, 1), (2, 3, 4)) or two.chains == ((0, 1, 2), (3, 4))
+
+
+def test_predictor_reaches_the_same_optima(tmp_path):
+    """predictor: true (warm starts moved along the neighbour's sensitivities first) converges to
+    the same points as plain warm starts on the pendulum."""
+    study = _study(tmp_path)
+    assert main(["sweep", str(study), "--out", str(tmp_path / "a"), "--workers", "0", "--quiet"]) == 0
+    assert main(["sweep", str(study), "--out", str(tmp_path / "b"), "--workers", "0", "--quiet",
+                 "--set", "predictor=true"]) == 0
+    plain, predicted = (_table(_run_dir(tmp_path / d)) for d in "ab")
+    for a, b in zip(plain, predicted):
+        assert float(b["objective"]) == pytest.approx(float(a["objective"]), rel=1e-6)
