@@ -53,11 +53,14 @@ def sweep(study: Path, out: Path, sets: list[str], workers: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--study", default=str(ROOT / "problems/studies/gait_speed.yaml"))
-    ap.add_argument("--intervals", type=int, default=25, help="mesh intervals of the base problem")
+    ap.add_argument("--intervals", type=int, help="mesh intervals of the base problem (default: its own)")
     ap.add_argument("--json", default=str(ROOT / "bench/sweep.json"))
     args = ap.parse_args()
     study = Path(args.study)
-    base = [f"set={{mesh.intervals: {args.intervals}}}"]
+    import yaml
+
+    own = dict(yaml.safe_load(study.read_text()).get("set") or {})  # --set set=... replaces the study's own
+    base = [f"set={json.dumps({**own, 'mesh.intervals': args.intervals})}"] if args.intervals else []
     out = Path(tempfile.mkdtemp(prefix="sinew-bench-sweep-"))
     t = time.perf_counter()
     results = {"warm, 1 chain, in-process": sweep(study, out, base, 0)}
@@ -65,7 +68,8 @@ def main() -> None:
     results["warm, 2 chains, 1 Dask worker"] = sweep(study, out, [*base, "chains=2"], 1)
     results["warm, 2 chains, 2 Dask workers"] = sweep(study, out, [*base, "chains=2"], 2)
     total = time.perf_counter() - t
-    print(f"\n{study.name}, {args.intervals} mesh intervals; {platform.processor() or platform.machine()}, "
+    mesh = args.intervals or "the base problem's"
+    print(f"\n{study.name}, {mesh} mesh intervals; {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} cores")
     print(f"{'run':<48} {'points ok':>9} {'iterations':>10} {'solve s':>8} {'wall s':>8}")
     for name, r in results.items():

@@ -8,8 +8,11 @@ A problem names its metric sets with ``metrics: [jump]`` (see :data:`METRIC_SETS
   ``peak_vertical_grf_bw`` (both feet), ``peak_hip_joint_reaction_bw``,
   ``peak_knee_joint_reaction_bw`` and ``peak_muscle_force_over_f0`` {muscle: max F/F0}.
 * ``gait`` (a half gait cycle, mirrored to a full stride): ``average_speed_mps`` (CoM),
-  ``stride_length_m``, ``peak_vertical_grf_bw`` (one foot), ``stance_fraction``, and the hip
-  and knee reaction peaks.
+  ``stride_length_m``, ``peak_vertical_grf_bw`` (one foot), ``stance_fraction``, the hip
+  and knee reaction peaks and, for muscle-driven models, the metabolic
+  ``cost_of_transport_j_per_kg_m`` (∫ metabolic_rate dt / (body mass × CoM displacement),
+  Bhargava et al. 2004 with basal rate, ocp/model/metabolics.py) and
+  ``average_metabolic_rate_w_per_kg``.
 * ``joint_loads``: ``peak_<joint>_joint_reaction_bw`` for every joint.
 """
 from __future__ import annotations
@@ -143,10 +146,17 @@ def gait_metrics(run, sol) -> dict:
     dt = np.diff(sol.time)
     stance = [float(np.sum(0.5 * dt * (on[1:] + on[:-1]))) / duration
               for on in ((f > STANCE_THRESHOLD_N).astype(float) for f in feet.values())]
-    return {"average_speed_mps": float(np.linalg.norm(horizontal) / duration),
-            "stride_length_m": float(2 * np.linalg.norm(horizontal)),
-            "peak_vertical_grf_bw": float(max(np.max(f) for f in feet.values()) / body_weight(sk)),
-            "stance_fraction": float(np.mean(stance)) if stance else 0.0, **_joint_load_peaks(run, sol)}
+    out = {"average_speed_mps": float(np.linalg.norm(horizontal) / duration),
+           "stride_length_m": float(2 * np.linalg.norm(horizontal)),
+           "peak_vertical_grf_bw": float(max(np.max(f) for f in feet.values()) / body_weight(sk)),
+           "stance_fraction": float(np.mean(stance)) if stance else 0.0, **_joint_load_peaks(run, sol)}
+    if "metabolic_rate" in run.problem.model.output_names():
+        rate = output_along(run, sol, "metabolic_rate")[0]
+        energy = float(np.sum(0.5 * dt * (rate[1:] + rate[:-1])))  # J over the half cycle
+        mass = sk.spec.total_mass
+        out["cost_of_transport_j_per_kg_m"] = energy / (mass * float(np.linalg.norm(horizontal)))
+        out["average_metabolic_rate_w_per_kg"] = energy / (mass * duration)
+    return out
 
 
 def joint_load_metrics(run, sol) -> dict:

@@ -109,8 +109,12 @@ class Sensitivity:
 
 
 #: barrier weights beyond which a bound or row counts as decided: Σ_w above it fixes the
-#: variable, a row's D = 1/Σ_g above it drops the row
-DECIDED = 1e8
+#: variable, a row's D = 1/Σ_g above it drops the row. With μ_i = λ_i s_i, Σ_i > K² means
+#: λ_i > K √μ_i: the multiplier is K times larger than at a degenerate row (λ ≈ s ≈ √μ). K =
+#: 100 pins predictive walking's final time at its bound (λ = 0.155, s = 1.2e-5 at tolerance
+#: 1e-4: a barrier weight alone left it a derivative of −4.7 s/(m/s)), and leaves the squat
+#: jump's weakly active rows at tolerance 1e-10 (λ ≈ s) to their barrier weights.
+DECIDED = 1e4
 
 
 def barrier_weights(value, lower, upper, lam) -> np.ndarray:

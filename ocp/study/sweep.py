@@ -112,21 +112,17 @@ def solve_point(study: StudySpec, point: Point, previous, log_dir: Path):
         piece = _LogSlice(run.solver.settings.output_file)
         sol = run.solve(guess=run.default_guess(study.starts[point.start]), parameters=params)
         return run, sens, sol, "cold", report, piece
-    if previous is None:
-        if cached is not None:  # a new chain head on an NLP this worker already built
-            run, sens = cached
+    if previous is None:  # a chain head: as `sinew solve` does it
+        spec = _spec(study, point)
+        if cached is not None and not (spec.mesh.refine_from or spec.guess.get("starts")):
+            run, sens = cached  # an NLP this worker already built
             piece = _LogSlice(run.solver.settings.output_file)
-            spec = run.spec
-            if spec.mesh.refine_from or spec.guess.get("starts"):
-                run, sol, report = solve_continued(_spec(study, point), log_dir=log_dir, output_file=str(log),
-                                                   print_level=0)
-            else:
-                sol = run.solve(parameters=params)
-            return run, sens, sol, "cold", report, piece
-        piece = _LogSlice(str(log))
-        run, sol, report = solve_continued(_spec(study, point), log_dir=log_dir, output_file=str(log), print_level=0)
-        run, sens = _build(study, point, log, run)
-        return run, sens, sol, "cold", report, piece
+            return run, sens, run.solve(parameters=params), "cold", report, piece
+        head_log = log_dir / f"worker-{os.getpid()}-point-{point.index:04d}.log"  # a new solver: its own log
+        piece = _LogSlice(str(head_log))
+        new, sol, report = solve_continued(spec, log_dir=log_dir, output_file=str(head_log), print_level=0)
+        _, sens = _build(study, point, log, new)  # the first NLP of its kind is kept for the warm starts
+        return new, sens, sol, "cold", report, piece
     prev_sol, prev_k, prev_sig, predictor = previous
     run, sens = _build(study, point, log)
     piece = _LogSlice(run.solver.settings.output_file)
