@@ -316,3 +316,16 @@ def test_predictor_reaches_the_same_optima(tmp_path):
     plain, predicted = (_table(_run_dir(tmp_path / d)) for d in "ab")
     for a, b in zip(plain, predicted):
         assert float(b["objective"]) == pytest.approx(float(a["objective"]), rel=1e-6)
+
+
+def test_a_failed_point_is_written_and_the_chain_goes_on(tmp_path, capsys):
+    """The middle point stops after 2 iterations (failed, exit 1); the last one starts from the
+    nearest converged point, the first, and converges."""
+    study = _study(tmp_path, parameters={"model.bodies.rod.mass": [1.0, 1.5, 1.0],
+                                         "solver.max_iterations": [300, 2, 300]}, combine="zip",
+                   sensitivities=["objective"])
+    assert main(["sweep", str(study), "--out", str(tmp_path / "res"), "--workers", "0", "--quiet"]) == 1
+    rows = _table(_run_dir(tmp_path / "res"))
+    assert [r["status"] for r in rows] == ["success", "failed", "success"]
+    assert rows[2]["warm_start"] == "0" and rows[1]["objective"]
+    assert "2 of 3 points converged, 1 failed" in capsys.readouterr().out
