@@ -156,9 +156,11 @@ class Sensitivities:
         fn = ca.Function("sens_kkt", [nlp.w, nlp.p, lam], [ca.triu(H), ca.jacobian(nlp.g, nlp.w)])
         return lambda w, p, lam_: fn(w, p, lam_)
 
-    def at(self, sol, p: np.ndarray, chosen: list[int]) -> Sensitivity:
+    def at(self, sol, p: np.ndarray, chosen: list[int], primal: bool = False) -> Sensitivity:
         """Values and derivatives with respect to ``p[chosen]`` at the solution `sol` (a
-        converged :class:`~ocp.trajectory.Solution` of this run at parameters `p`)."""
+        converged :class:`~ocp.trajectory.Solution` of this run at parameters `p`). The KKT
+        system is solved only when an expression other than the objective needs it, or for
+        ``dw``/``dlam_g`` (`primal`)."""
         nlp = self.run.nlp
         w, lam_w, lam_g = (np.asarray(a, float).ravel() for a in (sol.w, sol.lam_w, sol.lam_g))
         values = dict(zip(self.names, np.array(self._values(w, p)).ravel().tolist()))
@@ -169,6 +171,8 @@ class Sensitivities:
         envelope = np.asarray(f_p.todense()).ravel() + np.asarray(g_p.T @ lam_g).ravel()
         if not cols:
             return Sensitivity(values, out)
+        if not primal and all(n == "objective" for n in self.names):  # the envelope theorem suffices
+            return Sensitivity(values, {**out, "objective": envelope} if self.names else out)
         g_val = np.array(nlp._g_function(w, p)).ravel()
         sig_w = barrier_weights(w, nlp.lbw, nlp.ubw, lam_w)
         sig_g = barrier_weights(g_val, nlp.lbg, nlp.ubg, lam_g)

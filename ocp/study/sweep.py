@@ -164,7 +164,7 @@ def _sensitivity_entry(study: StudySpec, point: Point, run, sens, sol) -> tuple[
     axes = [a for a in study.axes if a.kind == "parameter"]
     chosen = [run.nlp.p_names.index(a.nlp_name) for a in axes]
     params = study.parameter_values(point)
-    r = sens.at(sol, run.parameter_vector(params), chosen)
+    r = sens.at(sol, run.parameter_vector(params), chosen, primal=study.predictor)
     derivs = {f"d({name})/d({a.column})": float(d[j]) for name, d in r.derivatives.items()
               for j, a in enumerate(axes)}
     entry = {"values": r.values, "derivatives": derivs, "error": r.error, "active_bounds": r.n_active_bounds,
