@@ -178,6 +178,21 @@ def solve_continued(spec: ProblemSpec, log_dir: str | Path | None = None, output
 OWN_GUESS = "problem guess"
 
 
+class LogSlice:
+    """The part of an Ipopt log file written between construction and :meth:`copy_to`: Ipopt
+    keeps its log open and appends every solve of one solver to it."""
+
+    def __init__(self, log: str | Path | None):
+        self.log = log
+        self.offset = Path(log).stat().st_size if log and Path(log).exists() else 0
+
+    def copy_to(self, dest: Path) -> None:
+        if self.log and Path(self.log).exists():
+            with open(self.log, "rb") as f:
+                f.seek(self.offset)
+                dest.write_bytes(f.read())
+
+
 def solve_starts(run: Run, starts: dict[str, dict], on_start: Callable[[int, int, str], None] | None = None
                  ) -> tuple[Solution, list[dict]]:
     """Solve the built NLP from the problem's own guess and from each ``guess.starts`` guess
@@ -194,15 +209,12 @@ def solve_starts(run: Run, starts: dict[str, dict], on_start: Callable[[int, int
     for k, (name, settings) in enumerate(named.items()):
         if on_start is not None:
             on_start(k, len(named), name)
-        # Ipopt keeps its log open and appends every solve of this solver to it: keep the new part
-        offset = Path(log).stat().st_size if log and Path(log).exists() else 0
+        piece = LogSlice(log)
         sol = run.solve(guess=run.default_guess(settings))
         entry = {"start": name, **stage_summary(run, sol)}
         if log and Path(log).exists():
             kept = Path(log).with_name(f"{Path(log).stem}_start_{k}.log")
-            with open(log, "rb") as f:
-                f.seek(offset)
-                kept.write_bytes(f.read())
+            piece.copy_to(kept)
             entry["ipopt_log"] = kept.name
         sols.append(sol)
         entries.append(entry)

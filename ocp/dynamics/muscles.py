@@ -55,6 +55,7 @@ class Muscles(Base):
         self.values: dict = {}
         #: ((muscle, point, axis), parameter symbol) of the path point coordinates that are parameters
         self.point_parameters: list = []
+        self._metabolic_rates: dict | None = None  # built on first use (ocp/model/metabolics.py)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -184,7 +185,7 @@ class Muscles(Base):
     def _metabolics(self, s: System) -> dict:
         """Bhargava et al. (2004) rates per muscle (W; ocp/model/metabolics.py) and the basal rate
         of the whole body (W, at the model's nominal mass)."""
-        if getattr(self, "_metabolic_rates", None) is None:
+        if self._metabolic_rates is None:
             from ..model.metabolics import Bhargava2004
 
             model, v = Bhargava2004(), self.values["values"]

@@ -217,14 +217,15 @@ class SolverSpec:
     objective_scale: float = 1.0
 
     def ipopt_options(self, warm_start: bool = False, mu_init: float | None = None) -> dict:
-        # Warm starts (a neighbour's primal and dual solution): μ_init = the tolerance, within
-        # [WARM_MU_MIN, WARM_MU_MAX]. A much smaller μ than the one the stored solution converged
-        # at puts the start far from the central path: predictive walking from the 1.2 m/s optimum
-        # (tolerance 1e-4) at 1.4 m/s took 226-880 iterations with μ_init 1e-7, 243 with 1e-5 and
-        # 52 with 1e-4, to a lower objective (docs/studies.md).
         """Ipopt's options; `mu_init`: start with this barrier parameter and (almost) no push away
         from the bounds, for a primal guess that is already a converged solution (mesh
-        continuation)."""
+        continuation).
+
+        A primal-dual `warm_start` begins at μ = the tolerance, within [WARM_MU_MIN,
+        WARM_MU_MAX]. A μ far below the one the stored solution converged at puts the start far
+        from the central path: predictive walking from the 1.2 m/s optimum (tolerance 1e-4) at
+        1.4 m/s took 226-880 iterations with μ_init 1e-7, 243 with 1e-5 and 52 with 1e-4, to a
+        lower objective (docs/studies.md)."""
         opts = {"tol": self.tolerance, "constr_viol_tol": self.constraint_tolerance,
                 "max_iter": self.max_iterations, "max_wall_time": self.max_wall_time,
                 "linear_solver": self.linear_solver, "print_level": self.print_level,
@@ -236,7 +237,7 @@ class SolverSpec:
             opts.update({"output_file": self.output_file, "file_print_level": 5})
         if mu_init is not None:
             opts.update({"mu_init": mu_init, "bound_push": 1e-6, "bound_frac": 1e-6})
-        if warm_start:  # the barrier parameter starts where the stored solution stopped: at the tolerance
+        if warm_start:
             opts.update({"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
                          "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
                          "warm_start_slack_bound_frac": 1e-9, "warm_start_mult_bound_push": 1e-9,

@@ -153,8 +153,7 @@ class Sensitivities:
             return lambda w, p, lam: (d["hess_lag"](w, p, 1.0, lam), d["jac_g"](w, p)[1])
         lam = ca.MX.sym("lam_g", nlp.g.numel())
         H = ca.hessian(nlp.f + ca.dot(lam, nlp.g), nlp.w)[0]
-        fn = ca.Function("sens_kkt", [nlp.w, nlp.p, lam], [ca.triu(H), ca.jacobian(nlp.g, nlp.w)])
-        return lambda w, p, lam_: fn(w, p, lam_)
+        return ca.Function("sens_kkt", [nlp.w, nlp.p, lam], [ca.triu(H), ca.jacobian(nlp.g, nlp.w)])
 
     def at(self, sol, p: np.ndarray, chosen: list[int], primal: bool = False) -> Sensitivity:
         """Values and derivatives with respect to ``p[chosen]`` at the solution `sol` (a
@@ -227,9 +226,9 @@ def _solve_kkt(H_FF, J_AF, D, rhs):
     if x is None or not np.all(np.isfinite(x)) or np.linalg.norm(K @ x - rhs) > KKT_RESIDUAL * scale:
         n_c = J_AF.shape[0]
         delta = REGULARIZATION * max(abs(K).max(), 1.0)
-        D = sps.block_diag([sps.csc_matrix(H_FF.shape), -delta * sps.eye(n_c)], format="csc")
+        reg = sps.block_diag([sps.csc_matrix(H_FF.shape), -delta * sps.eye(n_c)], format="csc")
         try:
-            lu = spla.splu(K + D)
+            lu = spla.splu(K + reg)
         except RuntimeError as exc:
             return None, f"KKT matrix singular, also regularized ({exc})"
         x = lu.solve(rhs)

@@ -1,4 +1,4 @@
-"""Running a study: continuation chains of points, each point warm-started from the last
+"""Running a study: continuation chains of points, each point warm-started from the nearest
 converged one, on Dask workers or in this process.
 
 A study run directory ``results/<study>/<run-id>/`` holds ``study.yaml`` (the study as read,
@@ -21,7 +21,7 @@ fewest steps along the axes; of equally near ones the latest solved):
 * no converged point yet (a chain's head): the problem's own start, as ``sinew solve`` does it
   (mesh continuation and ``guess.starts`` included; ``cold``).
 
-A failed point is written (status failed) and the chain goes on from the last converged one.
+A failed point is written (status failed) and the chain goes on from the nearest converged one.
 """
 from __future__ import annotations
 
@@ -61,8 +61,8 @@ def _spec(study: StudySpec, point: Point):
     return load_spec(study.problem, study.problem_overrides(point))
 
 
-def _cached(study: StudySpec, point: Point):
-    return _RUNS.get((study.file, study.problem, study.build_key(point)))
+def _key(study: StudySpec, point: Point) -> tuple:
+    return study.file, study.problem, study.build_key(point)
 
 
 def _build(study: StudySpec, point: Point, log: Path, run=None):
@@ -71,7 +71,7 @@ def _build(study: StudySpec, point: Point, log: Path, run=None):
     from ..run import Run
     from .sensitivity import Sensitivities
 
-    key = (study.file, study.problem, study.build_key(point))
+    key = _key(study, point)
     if key not in _RUNS:
         if run is None:
             run = Run.build(_spec(study, point), output_file=str(log), print_level=0)
@@ -81,51 +81,36 @@ def _build(study: StudySpec, point: Point, log: Path, run=None):
     return _RUNS[key]
 
 
-class _LogSlice:
-    """The part of an Ipopt log file (Ipopt appends every solve of a solver to it) written
-    between construction and :meth:`copy_to`."""
-
-    def __init__(self, log: str | None):
-        self.log = log
-        self.offset = Path(log).stat().st_size if log and Path(log).exists() else 0
-
-    def copy_to(self, dest: Path) -> None:
-        if self.log and Path(self.log).exists():
-            with open(self.log, "rb") as f:
-                f.seek(self.offset)
-                dest.write_bytes(f.read())
-
-
 def solve_point(study: StudySpec, point: Point, previous, log_dir: Path):
     """Solve one point. `previous` is (solution, point index, layout signature, predictor) of
     the nearest converged point of the chain, or None; the predictor is (dw/dp, dλ_g/dp, the
     parameter values there) or None. Returns (run, sensitivities, solution, warm-start
     note, report for summary.json, Ipopt log text slice)."""
-    from ..run import solve_continued
+    from ..run import LogSlice, solve_continued
 
     log = log_dir / f"worker-{os.getpid()}-{abs(hash(study.build_key(point))) % 10**8}.log"
     params = study.parameter_values(point)
-    cached = _cached(study, point)
+    cached = _RUNS.get(_key(study, point))
     report: dict = {}
     if point.start is not None:  # multi-start: this start's guess, cold
         run, sens = _build(study, point, log)
-        piece = _LogSlice(run.solver.settings.output_file)
+        piece = LogSlice(run.solver.settings.output_file)
         sol = run.solve(guess=run.default_guess(study.starts[point.start]), parameters=params)
         return run, sens, sol, "cold", report, piece
     if previous is None:  # a chain head: as `sinew solve` does it
         spec = _spec(study, point)
         if cached is not None and not (spec.mesh.refine_from or spec.guess.get("starts")):
             run, sens = cached  # an NLP this worker already built
-            piece = _LogSlice(run.solver.settings.output_file)
+            piece = LogSlice(run.solver.settings.output_file)
             return run, sens, run.solve(parameters=params), "cold", report, piece
         head_log = log_dir / f"worker-{os.getpid()}-point-{point.index:04d}.log"  # a new solver: its own log
-        piece = _LogSlice(str(head_log))
+        piece = LogSlice(str(head_log))
         new, sol, report = solve_continued(spec, log_dir=log_dir, output_file=str(head_log), print_level=0)
         _, sens = _build(study, point, log, new)  # the first NLP of its kind is kept for the warm starts
         return new, sens, sol, "cold", report, piece
     prev_sol, prev_k, prev_sig, predictor = previous
     run, sens = _build(study, point, log)
-    piece = _LogSlice(run.solver.settings.output_file)
+    piece = LogSlice(run.solver.settings.output_file)
     if prev_sig == layout_signature(run.nlp) and prev_sol.w is not None:
         start = prev_sol
         if predictor is not None:
@@ -147,12 +132,14 @@ def _fraction_to_boundary(w, step, lower, upper, keep: float = 0.99) -> float:
     return float(min(1.0, keep * np.nanmin(frac, initial=np.inf)))
 
 
-def _axis_values(study: StudySpec, run, params: dict) -> "np.ndarray":
-    """The NLP parameter axes' values at a point, in axis order."""
-    import numpy as np
+def _axis_indices(study: StudySpec, run) -> list[int]:
+    """The NLP parameter axes' indices into the run's ``p``, in axis order."""
+    return [run.nlp.p_names.index(a.nlp_name) for a in study.axes if a.kind == "parameter"]
 
-    p = run.parameter_vector(params)
-    return np.array([p[run.nlp.p_names.index(a.nlp_name)] for a in study.axes if a.kind == "parameter"])
+
+def _axis_values(study: StudySpec, run, params: dict):
+    """The NLP parameter axes' values at a point, in axis order."""
+    return run.parameter_vector(params)[_axis_indices(study, run)]
 
 
 def _sensitivity_entry(study: StudySpec, point: Point, run, sens, sol) -> tuple[dict, tuple | None]:
@@ -162,9 +149,8 @@ def _sensitivity_entry(study: StudySpec, point: Point, run, sens, sol) -> tuple[
     if sens is None or not sol.success:
         return {}, None
     axes = [a for a in study.axes if a.kind == "parameter"]
-    chosen = [run.nlp.p_names.index(a.nlp_name) for a in axes]
     params = study.parameter_values(point)
-    r = sens.at(sol, run.parameter_vector(params), chosen, primal=study.predictor)
+    r = sens.at(sol, run.parameter_vector(params), _axis_indices(study, run), primal=study.predictor)
     derivs = {f"d({name})/d({a.column})": float(d[j]) for name, d in r.derivatives.items()
               for j, a in enumerate(axes)}
     entry = {"values": r.values, "derivatives": derivs, "error": r.error, "active_bounds": r.n_active_bounds,
@@ -177,9 +163,9 @@ def _nearest(study: StudySpec, point: Point, solved: dict[int, tuple]):
     """The solved point nearest to `point` on the grid (L1 steps; ties: the latest solved)."""
     if not solved:
         return None
-    order = list(solved)
-    return solved[min(order, key=lambda j: (sum(abs(a - b) for a, b in zip(study.points[j].grid, point.grid)),
-                                            -order.index(j)))]
+    _, j = min(enumerate(solved), key=lambda t: (sum(abs(a - b) for a, b in zip(study.points[t[1]].grid, point.grid)),
+                                                 -t[0]))
+    return solved[j]
 
 
 def run_chain(study: StudySpec, chain: Sequence[int], run_dir: str,
