@@ -23,21 +23,31 @@ Moving points
     sinew does not (the functions continue smoothly), which is identical inside the ranges.
 Conditional points
     ``ConditionalPathPoint``: part of the path while its coordinate is in ``range`` (OpenSim:
-    ``lo - 1e-5 <= q_c <= hi + 1e-5``). OpenSim's length jumps when the point switches; sinew
-    blends the paths with and without the point with a smooth gate
-    ``g = s((q_c - lo') / w) s((hi' - q_c) / w)`` (``s`` the septic smoothstep of
-    :func:`smooth_step`, 0 below -1 and 1 above 1, C³; ``lo' = lo - 1e-5``, ``hi' = hi +
-    1e-5``, half-width ``w`` = :data:`CONDITIONAL_WIDTH`). With gates ``g_k`` (1 for other
-    points) the length is the multilinear blend over all point pairs ``(i, j)`` that can be
-    consecutive::
+    ``lo - 1e-5 <= q_c <= hi + 1e-5``). OpenSim's length jumps by ``Δ`` when the point
+    switches (``Δ = |A C| + |C B| - |A B| >= 0`` for a point ``C`` between ``A`` and ``B``);
+    sinew blends the paths with and without the point with a smooth gate
+    ``g = G((q_c - c_lo) / w_lo) G((c_hi - q_c) / w_hi)`` (``G`` the plateau step of
+    :func:`plateau_step`: 0 below -1, 1 above 1, C⁴, largest slope :data:`PLATEAU_SLOPE`).
+    With gates ``g_k`` (1 for other points) the length is the multilinear blend over all point
+    pairs ``(i, j)`` that can be consecutive::
 
         l = Σ_(i<j) g_i g_j Π_(i<k<j) (1 - g_k) |p_i - p_j|      (k: conditional points only)
 
-    which is exact when the gates are 0 or 1, i.e. whenever ``q_c`` is farther than ``w`` from
-    both ends of the range. Within ``w`` of an end, an isolated conditional point ``C``
-    between ``A`` and ``B`` gives ``l = l_OpenSim + (g - H) Δ`` with ``Δ = |A C| + |C B| -
-    |A B| >= 0`` and ``H`` OpenSim's step, so the deviation is at most ``Δ`` at the switch
-    (``Δ / 2`` on average over the band); ``docs/paths.md`` lists ``Δ`` for the shipped models.
+    which is exact when the gates are 0 or 1, i.e. outside every switch's band ``[c - w, c +
+    w]``. Inside a band, an isolated point gives ``l = l_OpenSim + (g - H) Δ`` (``H``
+    OpenSim's step), so the length is within ``Δ / 2`` of OpenSim's, and the moment arm is
+    the blend ``g r_on + (1 - g) r_off`` of OpenSim's moment arms with and without the point
+    plus the gate's slope term ``Δ ∂g/∂q_c``. Each switch gets its own band
+    (:attr:`MusclePaths.switches`): the half-width ``w`` is the smallest (at least
+    :data:`CONDITIONAL_WIDTH`, at most :data:`CONDITIONAL_MAX_WIDTH` and half the conditional
+    range) for which that slope term stays below :data:`CONDITIONAL_SLOPE` over sampled poses
+    of the other coordinates, and the length within ``max(1 mm, Δ / 2)`` of OpenSim's; the band
+    is centred on OpenSim's switch ``c = lo - 1e-5`` (or ``hi + 1e-5``), or, where no centred
+    band meets both bounds, moved by up to ``0.6 w`` (:meth:`MusclePaths._switch`). A switch at
+    or beyond the end of the coordinate's range has its band moved outward so that it does not
+    reach into the range (there the point is then exactly on or off, as in OpenSim).
+    ``docs/paths.md`` lists the bands of the shipped models and what they achieve against
+    OpenSim.
 Wraps
     ``PathWrap`` over a ``WrapCylinder``, ``WrapSphere`` or ``WrapEllipsoid``, with the smooth
     geometry of :mod:`ocp.model.wrapping` in the wrap object's frame. OpenSim decides at every
@@ -63,6 +73,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import hashlib
 import itertools
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -73,14 +84,32 @@ import numpy as np
 from .skeleton import GROUND, Skeleton
 from .spec import MuscleSpec, PathPointSpec, WrapSpec
 
-__all__ = ["CONDITIONAL_TOLERANCE", "CONDITIONAL_WIDTH", "MusclePaths", "PolynomialPaths",
-           "fit_polynomial_paths", "muscle_parameters", "smooth_step"]
+__all__ = ["CONDITIONAL_MAX_WIDTH", "CONDITIONAL_SLOPE", "CONDITIONAL_TOLERANCE", "CONDITIONAL_WIDTH",
+           "MusclePaths", "PLATEAU_SLOPE", "PolynomialPaths", "Switch", "fit_polynomial_paths",
+           "muscle_parameters", "plateau_step", "smooth_step"]
 
 #: OpenSim's ConditionalPathPoint tolerance on the ends of its range (rad or m).
 CONDITIONAL_TOLERANCE = 1e-5
-#: Half-width ``w`` of the smooth gate of a ConditionalPathPoint, by the coordinate's motion type
-#: (rad for rotational coordinates, m for translational ones).
+#: Smallest half-width ``w`` of the smooth gate of a ConditionalPathPoint, by the coordinate's
+#: motion type (rad for rotational coordinates, m for translational ones).
 CONDITIONAL_WIDTH = {"rotational": 0.01, "translational": 0.001}
+#: Largest half-width of a ConditionalPathPoint gate (rad, m).
+CONDITIONAL_MAX_WIDTH = {"rotational": 0.5, "translational": 0.05}
+#: Largest moment arm (m; or - for a translational coordinate) that a gate's slope may add,
+#: ``Δ ∂g/∂q_c`` over the band: 4 mm, 1 mm below the 5 mm that issue 18 allows.
+CONDITIONAL_SLOPE = 0.004
+#: Poses (besides the default pose) of the other coordinates over which a switch's length jump
+#: is sampled to choose its band (:meth:`MusclePaths._jump_tables`).
+SWITCH_SAMPLES = 15
+#: A band moved off OpenSim's switch is used only if its errors are within this factor of the
+#: bounds (see :meth:`MusclePaths._switch`).
+SHIFT_ACCEPT = 2.0
+#: Switch bands already computed in this process, by a digest of the model and muscles.
+_SWITCH_CACHE: dict[str, dict] = {}
+#: Fraction of the band taken by each of the plateau step's two smooth ramps.
+PLATEAU_RAMP = 0.25
+#: Largest slope dG/du of :func:`plateau_step` (septic smoothstep: 35/32).
+PLATEAU_SLOPE = 0.5 / (1 - PLATEAU_RAMP)
 #: Wrap gates (see :meth:`MusclePaths._wrap_segment`): margin of the "point inside the object"
 #: gate (relative to the object's size), half-width of the cylinder-end gate (relative to the
 #: cylinder's length) and of the sphere/ellipsoid quadrant-side gate (unit-sphere units).
@@ -102,6 +131,47 @@ def smooth_step(u):
     else:
         t = np.clip(0.5 * (np.asarray(u, dtype=float) + 1), 0.0, 1.0)
     return t**4 * (35 - 84 * t + 70 * t**2 - 20 * t**3)
+
+
+def _ramp_integral(t):
+    """∫_0^t of the septic smoothstep in t ∈ [0, 1] (0 at 0, 1/2 at 1)."""
+    return t**5 * (7 - 14 * t + 10 * t**2 - 2.5 * t**3)
+
+
+def plateau_step(u):
+    """Plateau step: 0 for ``u <= -1``, 1 for ``u >= 1``, C⁴, with a constant largest slope.
+
+    Its derivative rises over the first :data:`PLATEAU_RAMP` of the band ``[-1, 1]`` as the septic
+    smoothstep, stays at :data:`PLATEAU_SLOPE` (2/3, against 35/32 for :func:`smooth_step`) and
+    falls symmetrically, so a gate of half-width ``w`` adds at most ``(2/3) Δ / w`` to a moment
+    arm. Floats / numpy in gives numpy out; CasADi in gives a CasADi expression.
+    """
+    rho = PLATEAU_RAMP
+    if isinstance(u, (ca.SX, ca.MX, ca.DM)):
+        clip = lambda x, a, b: ca.fmin(ca.fmax(x, a), b)  # noqa: E731
+    else:
+        u = np.asarray(u, dtype=float)
+        clip = np.clip
+    v = 0.5 * (u + 1)
+    rise = rho * _ramp_integral(clip(v / rho, 0.0, 1.0))
+    flat = clip(v - rho, 0.0, 1 - 2 * rho)
+    fall = rho * (0.5 - _ramp_integral(clip((1 - v) / rho, 0.0, 1.0)))
+    return (rise + flat + fall) / (1 - rho)
+
+
+def plateau_slope(u) -> np.ndarray:
+    """dG/du of :func:`plateau_step` (numpy)."""
+    rho = PLATEAU_RAMP
+    v = 0.5 * (np.asarray(u, dtype=float) + 1)
+    t = np.clip(np.minimum(v, 1 - v) / rho, 0.0, 1.0)
+    return 0.5 * smooth_step(2 * t - 1) / (1 - rho)
+
+
+def _interpolate(grid: np.ndarray, x: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Linear interpolation of every row of ``rows`` (sampled on ``grid``) at ``x`` (rows × len(x))."""
+    k = np.clip(np.searchsorted(grid, x) - 1, 0, len(grid) - 2)
+    t = (x - grid[k]) / (grid[k + 1] - grid[k])
+    return rows[:, k] * (1 - t) + rows[:, k + 1] * t
 
 
 def muscle_parameters(muscles, where: str = "muscles"):
@@ -184,6 +254,30 @@ class WrapAssignment:
     order: int  # position among the wraps of that segment (0 = nearest the first point)
 
 
+@dataclasses.dataclass(frozen=True)
+class Switch:
+    """One end of a ConditionalPathPoint's range and the band of its smooth gate.
+
+    ``end`` is ``"lo"`` (the point is on above ``at``) or ``"hi"`` (on below ``at``); ``at`` is
+    OpenSim's switch (range end ∓ 1e-5), ``centre`` and ``half_width`` sinew's band (rad or m).
+    ``jump_mm`` is the largest length jump Δ sampled in the band (mm), ``excess_mm`` the largest
+    amount (mm) by which the moment arm leaves the interval between OpenSim's moment arms with
+    and without the point there; ``in_range`` tells whether the switch lies inside the
+    coordinate's range.
+    """
+
+    muscle: str
+    point: str
+    coordinate: str
+    end: str
+    at: float
+    centre: float
+    half_width: float
+    jump_mm: float
+    excess_mm: float
+    in_range: bool
+
+
 class MusclePaths:
     """Named, cached CasADi Functions of muscle paths (see the module docstring).
 
@@ -194,8 +288,9 @@ class MusclePaths:
     muscles : sequence of MuscleSpec, optional
         Default: all muscles of ``skeleton.spec``.
     conditional_width : float or dict, optional
-        Half-width of the ConditionalPathPoint gates: one number (rad or m) for all, or a dict
-        by motion type; default :data:`CONDITIONAL_WIDTH`.
+        A fixed half-width of every ConditionalPathPoint gate, centred on OpenSim's switch: one
+        number (rad or m) for all, or a dict by motion type. Default: each switch its own band
+        (:attr:`switches`, see the module docstring).
     wrap_smoothing : float, optional
         Half-width (rad of wrap angle) of the straight-to-wrapped transition
         (``ocp.model.wrapping.DEFAULT_SMOOTHING`` by default).
@@ -218,6 +313,7 @@ class MusclePaths:
         self.coordinate_names = skeleton.coordinate_names
         self.n_q = skeleton.n_q
         motions = {c.name: c.motion for c in skeleton.spec.coordinates}
+        self._adaptive = conditional_width is None
         if conditional_width is None:
             widths = dict(CONDITIONAL_WIDTH)
         elif isinstance(conditional_width, Mapping):
@@ -225,6 +321,7 @@ class MusclePaths:
         else:
             widths = {k: float(conditional_width) for k in CONDITIONAL_WIDTH}
         self._width = {name: widths[m] for name, m in motions.items()}
+        self._max_width = {name: CONDITIONAL_MAX_WIDTH[m] for name, m in motions.items()}
         self.wrap_smoothing = wrap_smoothing
         self.wrap_sweeps = int(wrap_sweeps)
         self.wrap_objects: dict[str, WrapSpec] = {w.name: w for w in skeleton.spec.wrap_objects}
@@ -363,11 +460,170 @@ class MusclePaths:
         v = ca.vertcat(*comps)
         return ca.mtimes(ca.DM(T[:3, :3]), v) + ca.DM(T[:3, 3])
 
-    def _gate(self, p: PathPointSpec, qc):
-        lo, hi = p.range
-        w = self._width[p.coordinate]
-        return (smooth_step((qc - (lo - CONDITIONAL_TOLERANCE)) / w)
-                * smooth_step(((hi + CONDITIONAL_TOLERANCE) - qc) / w))
+    def _gate(self, i_m: int, k: int, qc):
+        """Gate of path point ``k`` of muscle ``i_m`` at its coordinate value ``qc``."""
+        lo, hi = self.switches_of[(i_m, k)]
+        return (plateau_step((qc - lo.centre) / lo.half_width)
+                * plateau_step((hi.centre - qc) / hi.half_width))
+
+    @functools.cached_property
+    def switches_of(self) -> dict[tuple[int, int], tuple[Switch, Switch]]:
+        """``{(muscle index, point index): (lo switch, hi switch)}`` of every ConditionalPathPoint.
+
+        Computed once per model and muscle set in a process (cached by a digest of the skeleton's
+        spec, coordinates, default pose, the muscles and the gate settings)."""
+        sk = self.skeleton
+        key = hashlib.sha1(repr((sk.spec, sk.coordinates, np.asarray(sk.default_q).tolist(), self.muscles,
+                                 self._width, self._max_width, self._adaptive)).encode()).hexdigest()
+        if key not in _SWITCH_CACHE:
+            if len(_SWITCH_CACHE) >= 64:
+                _SWITCH_CACHE.pop(next(iter(_SWITCH_CACHE)))
+            _SWITCH_CACHE[key] = self._compute_switches()
+        return dict(_SWITCH_CACHE[key])
+
+    def _compute_switches(self) -> dict[tuple[int, int], tuple[Switch, Switch]]:
+        found, rows = [], itertools.count()
+        for i_m, m in enumerate(self.muscles):
+            for k, p in enumerate(m.path_points):
+                if p.kind == "conditional":
+                    found.append((i_m, k, next(rows) if self._neighbours(m, k) is not None else None))
+        tables = self._jump_tables([(self.muscles[i].path_points[k], r) for i, k, r in found])
+        return {(i, k): tuple(self._switch(self.muscles[i], self.muscles[i].path_points[k], end, tables.get(r))
+                              for end in ("lo", "hi")) for i, k, r in found}
+
+    def _jump_tables(self, points: list[tuple[PathPointSpec, int | None]]) -> dict[int, tuple]:
+        """{jump row: (grid of q_c, Δ, ∂Δ/∂q_c)}: the jumps tabulated along each conditional
+        coordinate (step 0.01 rad or m, within 2.2 × the largest half-width of each range end)
+        at the default pose and :data:`SWITCH_SAMPLES` poses of the other coordinates that the
+        jumps depend on (a Latin hypercube over their ranges; the others at their defaults), as
+        arrays n_poses × n_grid."""
+        if not self._adaptive:
+            return {}
+        sk = self.skeleton
+        by_coordinate: dict[str, list] = {}
+        for p, row in points:
+            if row is not None and p.coordinate in self.coordinate_names:
+                by_coordinate.setdefault(p.coordinate, []).append((p, row))
+        q = self._sym
+        jumps = self._jump_function(q)
+        rng = np.random.default_rng(1)
+        probe = _sample_poses(sk, 10, seed=2)
+        out = {}
+        for name, pts in by_coordinate.items():
+            j, reach = self.coordinate_names.index(name), 2.2 * self._max_width[name]
+            ends = sorted(v for p, _ in pts for v in p.range)
+            grid = np.unique(np.concatenate([np.arange(e - reach, e + reach + 0.01, 0.01) for e in ends]))
+            rows = [row for _, row in pts]
+            d = jumps[rows]
+            dq = ca.jacobian(d, q)
+            sens = np.abs(np.asarray(ca.Function("sens", [q], [dq]).map(len(probe))(probe.T)))
+            sens = sens.reshape(len(rows), len(probe), self.n_q).max(axis=(0, 1))
+            others = [k for k in range(self.n_q) if k != j and sens[k] > 1e-9]
+            samples = np.tile(sk.default_q, (SWITCH_SAMPLES + 1, 1))
+            for k in others:  # Latin hypercube: each coordinate's range in SWITCH_SAMPLES strata
+                lo, hi = sk.coordinates[k].range
+                strata = (rng.permutation(SWITCH_SAMPLES) + rng.uniform(size=SWITCH_SAMPLES)) / SWITCH_SAMPLES
+                samples[1:, k] = lo + strata * (hi - lo)
+            f = ca.Function("jumps", [q], [ca.cse(ca.vertcat(d, dq[:, j]))])
+            Q = np.repeat(samples, len(grid), axis=0)
+            Q[:, j] = np.tile(grid, len(samples))
+            F = np.asarray(f.map(Q.shape[0])(Q.T))
+            for k, row in enumerate(rows):
+                out[row] = (grid, F[k].reshape(len(samples), -1), F[len(rows) + k].reshape(len(samples), -1))
+        return out
+
+    def _coordinate_range(self, name: str) -> tuple[float, float]:
+        for c in _generalized(self.skeleton):
+            if c.name == name:
+                return tuple(map(float, c.range))
+        return -np.inf, np.inf
+
+    @property
+    def switches(self) -> tuple[Switch, ...]:
+        """Every ConditionalPathPoint switch and its gate band (see the module docstring)."""
+        return tuple(s for pair in self.switches_of.values() for s in pair)
+
+    @staticmethod
+    def _neighbours(m: MuscleSpec, k: int) -> tuple[int, int] | None:
+        """Nearest non-conditional path points before and after point ``k`` (None at an end)."""
+        before = [i for i in range(k) if m.path_points[i].kind != "conditional"]
+        after = [i for i in range(k + 1, len(m.path_points)) if m.path_points[i].kind != "conditional"]
+        return (before[-1], after[0]) if before and after else None
+
+    def _jump_function(self, q):
+        """Length jumps Δ = |A C| + |C B| - |A B| (m) at q of the conditional points C that have
+        non-conditional neighbours A and B (wraps ignored), in path order (CasADi vector)."""
+        positions = self._positions(q)
+        out = []
+        for i_m, m in enumerate(self.muscles):
+            for k, p in enumerate(m.path_points):
+                nb = self._neighbours(m, k) if p.kind == "conditional" else None
+                if nb is not None:
+                    A, C, B = positions[i_m][nb[0]], positions[i_m][k], positions[i_m][nb[1]]
+                    out.append(ca.norm_2(A - C) + ca.norm_2(C - B) - ca.norm_2(A - B))
+        return ca.vertcat(*out) if out else ca.SX(0, 1)
+
+    def _switch(self, m: MuscleSpec, p: PathPointSpec, end: str, table: tuple | None) -> Switch:
+        """The band of one end of a ConditionalPathPoint's range (see the module docstring).
+
+        Over the band and the sampled poses of the other coordinates (``table``, see
+        :meth:`_jump_tables`) two errors are measured: the moment arm's excess beyond the
+        interval between OpenSim's moment arms with and without the point (``r_on - r_off =
+        -∂Δ/∂q_c``), against :data:`CONDITIONAL_SLOPE`, and the length error ``|g - H| Δ``,
+        against ``max(1 mm, Δ_switch / 2)``. Half-widths ``w`` log-spaced from the smallest to
+        the largest allowed are tried with the band centred on OpenSim's switch; the smallest
+        that meets both bounds wins. If none does, the centre may also move by up to ``0.6 w``
+        to either side of the switch (towards the side where Δ is small, the two paths nearly
+        agree), and the band with the smallest largest relative error wins, if that error is
+        within :data:`SHIFT_ACCEPT` times the bounds; otherwise (a jump too large for any band,
+        such as gait10dof18musc's psoas at 90° of hip extension) the widest centred band.
+        """
+        at = p.range[0] - CONDITIONAL_TOLERANCE if end == "lo" else p.range[1] + CONDITIONAL_TOLERANCE
+        w_min = self._width[p.coordinate]
+        w_max = max(w_min, min(self._max_width[p.coordinate], 0.5 * (p.range[1] - p.range[0])))
+        lo, hi = self._coordinate_range(p.coordinate)
+        in_range = bool(lo < at < hi)
+        sign = 1.0 if end == "lo" else -1.0  # the gate rises with sign * (q_c - centre)
+
+        def centre(w, shift=0.0):
+            if in_range or not self._adaptive:
+                return at - sign * shift * w
+            return min(at, lo - w) if end == "lo" else max(at, hi + w)
+
+        def measure(w, shift=0.0):
+            """(largest Δ m, largest moment-arm excess m, largest relative length error)."""
+            if table is None:  # fixed widths, no neighbours, or a coupled coordinate: not sampled
+                return np.nan, np.nan, np.nan
+            grid, D_all, dD_all = table
+            u = np.linspace(-1, 1, 41)
+            band = centre(w, shift) + sign * u * w
+            D, dD, at_switch = _interpolate(grid, band, D_all), _interpolate(grid, band, dD_all), \
+                _interpolate(grid, np.array([at]), D_all)
+            g, g_q = plateau_step(u), sign * plateau_slope(u) / w
+            excess = g * -dD - g_q * D  # r - r_off, with r_on - r_off = -∂Δ/∂q_c
+            worst = np.maximum(excess - np.maximum(0, -dD), np.minimum(0, -dD) - excess).max()
+            on = sign * (band - at) >= 0
+            length = (np.abs(g - on) * D / np.maximum(1e-3, at_switch / 2)).max() if in_range else 0.0
+            return float(D.max()), max(0.0, float(worst)), float(length)
+
+        def score(w, shift=0.0):
+            _, excess, length = measure(w, shift)
+            return max(excess / CONDITIONAL_SLOPE, length)
+
+        w, shift = w_min, 0.0
+        if self._adaptive and w_max > w_min and table is not None:
+            widths = np.geomspace(w_min, w_max, 20)
+            met = [c for c in widths if not score(c) > 1]
+            if met:
+                w = met[0]
+            else:
+                shifts = np.linspace(-0.6, 0.6, 7) if in_range else [0.0]
+                best, w, shift = min((score(c, f), c, f) for c in widths for f in shifts)
+                if best > SHIFT_ACCEPT:  # a jump too large for any band: the widest, centred
+                    w, shift = w_max, 0.0
+        jump, excess, _ = measure(w, shift)
+        return Switch(m.name, p.name, p.coordinate, end, at, centre(w, shift), float(w), 1e3 * jump,
+                      1e3 * excess, in_range)
 
     def _wrap_function(self, wrap: WrapSpec, quadrant: str | None, reach: str | None = None) -> tuple[ca.Function, Any]:
         from . import wrapping
@@ -503,6 +759,32 @@ class MusclePaths:
     def _sym(self):
         return ca.SX.sym("q", self.n_q)
 
+    def _pose_lookup(self, q):
+        """body -> (origin, rotation) in ground at q (CasADi), memoised."""
+        sk = self.skeleton
+        poses: dict[str, tuple] = {GROUND: (ca.DM.zeros(3), ca.DM.eye(3))}
+
+        def pose(body):
+            if body not in poses:
+                poses[body] = (sk.frame_position(body)(q), sk.frame_rotation(body)(q))
+            return poses[body]
+        return pose
+
+    def _positions(self, q, locations: Mapping[tuple[int, int], Any] | None = None, pose=None) -> list[list]:
+        """Ground positions (3-vectors, m) of every muscle's path points at q (CasADi)."""
+        pose = pose or self._pose_lookup(q)
+        out = []
+        for i, m in enumerate(self.muscles):
+            pts = []
+            for j, p in enumerate(m.path_points):
+                o, R = pose(p.body)
+                local = (locations or {}).get((i, j))
+                if local is None:
+                    local = self._local_location(p, lambda c: self.coordinate_value(c, q))
+                pts.append(o + ca.mtimes(R, local))
+            out.append(pts)
+        return out
+
     def segments(self, q, locations: Mapping[tuple[int, int], Any] | None = None) -> list[list[dict]]:
         """The weighted straight or wrapped segments of every muscle's path, in ground (q: SX).
 
@@ -516,20 +798,7 @@ class MusclePaths:
         order, with the wrap frame's pose in ground). The length is
         ``Σ weight × (|p_i p_j| or the wrapped length)``.
         """
-        sk = self.skeleton
-        poses: dict[str, tuple] = {GROUND: (ca.DM.zeros(3), ca.DM.eye(3))}
-
-        def pose(body):
-            if body not in poses:
-                poses[body] = (sk.frame_position(body)(q), sk.frame_rotation(body)(q))
-            return poses[body]
-
-        def point(i: int, j: int, p: PathPointSpec):
-            o, R = pose(p.body)
-            local = (locations or {}).get((i, j))
-            if local is None:
-                local = self._local_location(p, lambda c: self.coordinate_value(c, q))
-            return o + ca.mtimes(R, local)
+        pose = self._pose_lookup(q)
 
         def wrap_frame(name):
             wrap = self.wrap_objects[name]
@@ -537,11 +806,12 @@ class MusclePaths:
             T = wrap.frame.matrix()
             return o + ca.mtimes(R, ca.DM(T[:3, 3])), ca.mtimes(R, ca.DM(T[:3, :3]))
 
+        positions = self._positions(q, locations, pose)
         out = []
         for i_m, m in enumerate(self.muscles):
-            pts = [point(i_m, j, p) for j, p in enumerate(m.path_points)]
-            gates = [self._gate(p, self.coordinate_value(p.coordinate, q)) if p.kind == "conditional" else None
-                     for p in m.path_points]
+            pts = positions[i_m]
+            gates = [self._gate(i_m, k, self.coordinate_value(p.coordinate, q)) if p.kind == "conditional" else None
+                     for k, p in enumerate(m.path_points)]
             by_segment: dict[int, list] = {}
             wraps_of = {w.wrap_object: w for w in m.wraps}
             for a in self.wrap_assignments:

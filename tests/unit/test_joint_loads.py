@@ -184,7 +184,8 @@ PELVIS_TY = (0.949, 0.943, 1.1)  # m: right foot 4-5 mm in the floor, then airbo
 
 def _opensim_cases(sk, paths) -> list[dict]:
     """Poses with every ConditionalPathPoint gate saturated (knee_r in [-0.7, -0.1]: gastroc P2
-    on; knee_l in [-1.35, -0.85]: all off), random speeds, tensions and lumbar torque."""
+    on, rect_fem P2 and vas_int P3 off; knee_l in [-2.0, -1.8]: gastroc P2 off, the other two
+    on; docs/paths.md has the bands), random speeds, tensions and lumbar torque."""
     rng = np.random.default_rng(20240611)
     cases = []
     for ty in PELVIS_TY:
@@ -192,7 +193,7 @@ def _opensim_cases(sk, paths) -> list[dict]:
         q.update(pelvis_tilt=rng.uniform(-0.2, 0.1), pelvis_tx=0.3, pelvis_ty=ty, lumbar=rng.uniform(0, 0.3))
         for side in "rl":
             q[f"hip_flexion_{side}"] = rng.uniform(-0.3, 0.6)
-            q[f"knee_angle_{side}"] = rng.uniform(-0.7, -0.1) if side == "r" else rng.uniform(-1.35, -0.85)
+            q[f"knee_angle_{side}"] = rng.uniform(-0.7, -0.1) if side == "r" else rng.uniform(-2.0, -1.8)
             q[f"ankle_angle_{side}"] = rng.uniform(-0.2, 0.3)
         cases.append({"q": q, "u": {c: float(rng.uniform(-2, 2)) for c in sk.coordinate_names},
                       "tension": {m: float(rng.uniform(50, 1500)) for m in paths.names},

@@ -10,6 +10,7 @@ import pytest
 
 from opensim_oracle import needs_opensim, opensim_json
 from ocp.model.metabolics import Bhargava2004
+from ocp.model.paths import MusclePaths
 from ocp.problem.phases import load_spec
 from ocp.problem.problem import build_problem
 
@@ -59,14 +60,18 @@ print("@@JSON@@" + json.dumps(out))
 
 
 def _states(model, n: int = 4) -> list[dict]:
-    """Poses inside the coordinate ranges, speeds of walking magnitude, mixed activations."""
+    """Poses inside the coordinate ranges and outside the conditional path points' gate bands,
+    speeds of walking magnitude, mixed activations."""
     rng = np.random.default_rng(7)
     sk = model.skeleton
+    switches = MusclePaths(sk).switches
     out = []
-    for _ in range(n):
+    while len(out) < n:
         q = {c.name: float(rng.uniform(c.range[0] + 0.25 * (c.range[1] - c.range[0]),
                                        c.range[1] - 0.25 * (c.range[1] - c.range[0]))) for c in sk.coordinates}
         q["pelvis_ty"], q["pelvis_tx"] = 0.95, 0.1
+        if any(abs(q[s.coordinate] - s.centre) < s.half_width for s in switches):
+            continue  # inside a ConditionalPathPoint's gate band sinew's path differs from OpenSim's
         qd = {c.name: float(rng.uniform(-3.0, 3.0)) for c in sk.coordinates}
         names = model.muscles.names
         out.append({"q": q, "qdot": qd, "activation": {m: float(rng.uniform(0.02, 0.95)) for m in names},

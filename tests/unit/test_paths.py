@@ -14,9 +14,9 @@ speeds.
   not invalidate; ``test_opensim_getlength_uses_stale_wrap_points``), so they are compared with
   the length of OpenSim's own path (``getCurrentPath``, wrap points at their current locations),
   its moment arms by central differences of that length, and speeds from those.
-* Poses within a ConditionalPathPoint's switch band (``CONDITIONAL_WIDTH`` of a range end) are
-  resampled: there OpenSim's length jumps and sinew's smooth gate deliberately differs;
-  ``test_conditional_switch_band`` checks that band against its bound.
+* Poses within a ConditionalPathPoint's gate band (``MusclePaths.switches``) are resampled:
+  there OpenSim's length jumps and sinew's smooth gate deliberately differs;
+  ``test_paths_dense.py`` sweeps every coordinate through those bands against OpenSim.
 * ``squatToStand_3dof9musc``: ``knee_angle_r_beta`` (the patella) follows ``knee_angle_r``
   through a CoordinateCouplerConstraint. Both tools use consistent poses: sinew's Skeleton treats
   the coupler as a coordinate map (added here if the .osim reader does not produce it) and the
@@ -48,8 +48,6 @@ from ocp.model.functions import Linear
 from ocp.model.muscles import MuscleSet
 from ocp.model.osim import UnsupportedOsimWarning, load_osim
 from ocp.model.paths import (
-    CONDITIONAL_TOLERANCE,
-    CONDITIONAL_WIDTH,
     MusclePaths,
     _intersects,
     fit_polynomial_paths,
@@ -182,15 +180,9 @@ def _load(path) -> object:
 
 
 def _in_switch_band(paths: MusclePaths, q: np.ndarray) -> bool:
-    """True if a conditional point's coordinate is within 2 gate half-widths of a range end."""
-    for m in paths.muscles:
-        for p in m.path_points:
-            if p.kind == "conditional":
-                qc = float(paths.coordinate_value(p.coordinate, q))
-                w = paths._width[p.coordinate]
-                if min(abs(qc - p.range[0]), abs(qc - p.range[1])) < 2 * w + CONDITIONAL_TOLERANCE:
-                    return True
-    return False
+    """True if a conditional point's coordinate is within its gate band (plus 1e-3)."""
+    return any(abs(float(paths.coordinate_value(s.coordinate, q)) - s.centre) < s.half_width + 1e-3
+               for s in paths.switches)
 
 
 def _opensim_values(paths: MusclePaths, q: np.ndarray, v: np.ndarray) -> tuple[dict, dict]:
@@ -561,45 +553,6 @@ def test_equilibrium_matches_opensim(reference):
             compared += 1
     assert compared > 0.9 * len(reference["states"]) * paths.n_muscles
     assert worst < 1e-6, worst
-
-
-@needs_opensim
-def test_conditional_switch_band(tmp_path):
-    """Within the switch band of a ConditionalPathPoint the smooth gate differs from OpenSim's
-    step by at most half the length jump at the switch; two half-widths away it is exact."""
-    spec = _load(ROOT / "models" / "opensim" / "2D_gait.osim")
-    paths = MusclePaths(Skeleton(spec))
-    index = {n: i for i, n in enumerate(paths.coordinate_names)}
-    ranges = {c.name: c.range for c in paths.skeleton.coordinates}
-    cases = []
-    for m in spec.muscles:
-        for p in m.path_points:
-            if p.kind != "conditional":
-                continue
-            for end, sign in ((p.range[0] - CONDITIONAL_TOLERANCE, -1), (p.range[1] + CONDITIONAL_TOLERANCE, 1)):
-                lo, hi = ranges[p.coordinate]
-                w = CONDITIONAL_WIDTH["rotational"]
-                if lo + 3 * w < end < hi - 3 * w:
-                    for offset in (-2.5 * w, -1e-7, 0.0, 1e-7, 0.3 * w, 2.5 * w):
-                        q = paths.skeleton.default_q.copy()
-                        q[index[p.coordinate]] = end + offset
-                        cases.append((m.name, end, offset, q))
-    assert cases
-    poses = []
-    for _, _, _, q in cases:
-        qd, vd = _opensim_values(paths, q, np.zeros(paths.n_q))
-        poses.append({"q": qd, "v": vd})
-    job = {"name": "band", "path": str(ROOT / "models" / "opensim" / "2D_gait.osim"), "poses": poses}
-    osim = opensim_json(OPENSIM_SCRIPT, {"jobs": [job]}, skip_import_errors=False)["models"]["band"]
-    by_switch: dict = {}
-    for (muscle, end, offset, q), r in zip(cases, osim):
-        by_switch.setdefault((muscle, end), {})[offset] = (float(paths.lengths(q)[paths.names.index(muscle)]),
-                                                         r["length"][muscle])
-    for (muscle, end), values in by_switch.items():
-        jump = abs(values[1e-7][1] - values[-1e-7][1])
-        for offset, (sinew, opensim) in values.items():
-            bound = 1e-9 if abs(offset) > 2 * CONDITIONAL_WIDTH["rotational"] else 0.5 * jump + 1e-7
-            assert abs(sinew - opensim) <= bound, (muscle, end, offset, sinew - opensim, jump)
 
 
 # ---------------------------------------------------------------------------------------------
