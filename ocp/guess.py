@@ -5,6 +5,7 @@ import re
 
 import numpy as np
 
+from .model.contact import place_on_ground
 from .trajectory import Trajectory
 
 
@@ -68,44 +69,12 @@ def from_bounds(problem, nlp, linear: bool = False, settings: dict | None = None
         for names, M in ((lay.state_names, X), (lay.control_names, U), (lay.algebraic_names, Z)):
             M[matching(pattern, names)] = value
     if "ground_contact" in g:
-        _on_ground(problem.model.skeleton, lay.state_names, X, g["ground_contact"])
+        place_on_ground(problem.model.skeleton, lay.state_names, X, g["ground_contact"])
     if g.get("speeds") == "from_coordinates":
         _speeds_from_coordinates(problem.model.skeleton, time, lay.state_names, X, lay.algebraic_names, Z)
     if "/time" in lay.state_names:  # a clock (ocp/dynamics/prescribed.py) is the time itself
         X[lay.state_names.index("/time")] = time
     return Trajectory(time, lay.state_names, X, lay.control_names, U, lay.algebraic_names, Z)
-
-
-def _coordinate_rows(skeleton, names) -> list[int | None]:
-    return [names.index(f"/q/{c}") if f"/q/{c}" in names else None for c in skeleton.coordinate_names]
-
-
-def _on_ground(skeleton, names, X: np.ndarray, options: dict) -> None:
-    """Shift the ``vertical`` coordinate at every grid point so that the lowest contact sphere
-    penetrates the ground plane (through the origin, normal to gravity) by ``penetration`` (m),
-    and, with ``horizontal``/``anchor``, the ``horizontal`` coordinate so that the anchor frame
-    keeps its initial horizontal position (feet that neither float nor slide). In place."""
-    rows = _coordinate_rows(skeleton, names)
-    spheres = skeleton.spec.contact_spheres
-    if not spheres:
-        raise ValueError("guess.ground_contact: the model has no contact spheres")
-    g = np.asarray(skeleton.spec.gravity, float)
-    up = -g / np.linalg.norm(g)
-    iv = names.index(options["vertical"])
-    ih = names.index(options["horizontal"]) if "horizontal" in options else None
-    horizontal = np.array([1.0, 0.0, 0.0]) if abs(up[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    positions = [skeleton.frame_position(sp.name) for sp in spheres]
-    anchor = skeleton.frame_position(options["anchor"]) if "anchor" in options else None
-    x0 = None
-    for k in range(X.shape[1]):
-        q = np.array([X[r, k] if r is not None else 0.0 for r in rows])
-        low = min(float(up @ np.asarray(f(q)).ravel()) - sp.parameters["radius"] for f, sp in zip(positions, spheres))
-        X[iv, k] -= low + options["penetration"]
-        if anchor is not None:
-            q[rows.index(iv)] = X[iv, k]
-            x = float(horizontal @ np.asarray(anchor(q)).ravel())
-            x0 = x if x0 is None else x0
-            X[ih, k] -= x - x0
 
 
 def _speeds_from_coordinates(skeleton, time, state_names, X, algebraic_names, Z) -> None:

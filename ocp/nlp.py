@@ -135,6 +135,18 @@ class NLP:
     #: repeats the first collocation point's U, Z) and the model's parameter vector P, for
     #: expressions of the solution such as sensitivities (single-phase NLPs; else None)
     grid: ca.Function | None = None
+    #: p -> (lbw, ubw) for NLP parameter values p, when the bounds depend on them (a held start's
+    #: initial point, ocp/problem/start.py); None: always (lbw, ubw)
+    bounds_of: object = None
+    #: p -> (indices in w, d(bounds)/dp) of the variables whose bounds depend on p (fixed at
+    #: lower = upper, scaled), for sensitivities; None with ``bounds_of``
+    bounds_jacobian: object = None
+
+    def bounds(self, p=None) -> tuple[np.ndarray, np.ndarray]:
+        """``(lbw, ubw)`` for NLP parameter values ``p`` (default: the problem's)."""
+        if self.bounds_of is None:
+            return self.lbw, self.ubw
+        return self.bounds_of(self.p_default if p is None else np.asarray(p, float))
 
     def problem(self) -> dict:
         """The symbolic problem as ``casadi.nlpsol`` takes it."""

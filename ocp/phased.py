@@ -11,6 +11,8 @@ shared by all phases.
 """
 from __future__ import annotations
 
+import functools
+
 import time
 from dataclasses import dataclass
 from itertools import pairwise
@@ -121,7 +123,8 @@ def compose(spec) -> tuple[tuple[Phase, ...], NLP]:
               time=None, objective_terms=ca.Function("objective_terms", [w, p], [ca.vertcat(*terms)]),
               goal_names=tuple(f"{ph}/{gn}" for ph, n in zip(spec.phase_names, nlps) for gn in n.goal_names),
               build_time_s=time.perf_counter() - t_start, grid_calls=tuple(calls), threads=nlps[0].threads,
-              phase_names=spec.phase_names, n_links=len(links))
+              phase_names=spec.phase_names, n_links=len(links),
+              bounds_of=None if all(n.bounds_of is None for n in nlps) else functools.partial(_phase_bounds, nlps))
     phases = tuple(Phase(name, pb, n, ws, slice(int(a), int(b)))
                    for name, pb, n, ws, a, b in zip(spec.phase_names, problems, nlps, w_slices, g_off[:-1], g_off[1:]))
     return phases, nlp
@@ -167,3 +170,9 @@ def join(solutions) -> Trajectory:
 
 
 __all__ = ["Phase", "compose", "join"]
+
+
+def _phase_bounds(nlps, p) -> tuple[np.ndarray, np.ndarray]:
+    """The phases' (lbw, ubw) for NLP parameter values p, concatenated (held starts)."""
+    parts = [n.bounds(p) for n in nlps]
+    return np.concatenate([lb for lb, _ in parts]), np.concatenate([ub for _, ub in parts])

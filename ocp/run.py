@@ -254,8 +254,12 @@ def summary(run: Run, sol: Solution, wall_time_s: float) -> dict:
 
 
 def _phase_facts(phase: Phase, sol: Solution) -> dict:
-    return {"n_intervals": phase.nlp.n_intervals, "scheme": phase.nlp.scheme, "final_time": float(sol.time[-1]),
-            "metrics": _metrics(phase, sol)}
+    out = {"n_intervals": phase.nlp.n_intervals, "scheme": phase.nlp.scheme, "final_time": float(sol.time[-1]),
+           "metrics": _metrics(phase, sol)}
+    if phase.problem.start is not None:  # the held pose and its activations: the solution's first point
+        out["held_start"] = {n: float(sol.get(n)[0]) for n in sol.state_names
+                             if n.startswith("/q/") or n.endswith("/activation")}
+    return out
 
 
 #: how many of the most violated constraints summary.json (and the CLI) report for a failed solve

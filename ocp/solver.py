@@ -149,8 +149,10 @@ class Solver:
         :meth:`ocp.problem.spec.SolverSpec.ipopt_options`."""
         warm = lam_w0 is not None and lam_g0 is not None
         nlp = self.nlp
-        args = {"x0": np.clip(np.asarray(w0, float), nlp.lbw, nlp.ubw), "lbx": nlp.lbw, "ubx": nlp.ubw,
-                "lbg": nlp.lbg, "ubg": nlp.ubg, "p": nlp.p_default if p is None else np.asarray(p, float)}
+        p = nlp.p_default if p is None else np.asarray(p, float)
+        lbw, ubw = nlp.bounds(p)
+        args = {"x0": np.clip(np.asarray(w0, float), lbw, ubw), "lbx": lbw, "ubx": ubw,
+                "lbg": nlp.lbg, "ubg": nlp.ubg, "p": p}
         if warm:
             args.update(lam_x0=lam_w0, lam_g0=lam_g0)
         solver = self._solver(warm, mu_init)
@@ -244,8 +246,9 @@ class ProgressPrinter(ca.Callback):
         x, f, g, lam_x, lam_g = (np.array(arg[i]).ravel() for i in range(5))
         p = self.p_value
         nlp = self.nlp
+        lbw, ubw = nlp.bounds(p)
         inf_pr = max(np.max(np.maximum(nlp.lbg - g, g - nlp.ubg), initial=0.0),
-                     np.max(np.maximum(nlp.lbw - x, x - nlp.ubw), initial=0.0))
+                     np.max(np.maximum(lbw - x, x - ubw), initial=0.0))
         inf_du = float(np.max(np.abs(np.array(self._grad(x, p, lam_g)).ravel() + lam_x), initial=0.0))
         if self.iteration % 20 == 0:
             print(f"{'iter':>5} {'objective':>14} {'inf_pr':>9} {'inf_du':>9} {'time_s':>8}", file=self.stream)

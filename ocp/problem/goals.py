@@ -524,3 +524,22 @@ class Equal(ConstraintType):
             diffs.append(a(*args) - b(*args))
         f = ca.Function(f"equal_{spec.name}", args, [ca.vertcat(*diffs)])
         return Constraint(spec.name, spec.where, f, (0.0, 0.0), "path")
+
+
+@CONSTRAINTS.register("difference")
+class Difference(ConstraintType):
+    """``outputs: [a, b]``: ``a - b`` within ``bounds`` at every grid point (SI units of the
+    outputs), e.g. a foot's heel and toe heights within a few mm (feet flat)."""
+
+    keys = {"outputs": Key("list", required=True, doc="[output, output]"),
+            "bounds": Key("interval", "SI units", required=True)}
+
+    @classmethod
+    def build(cls, spec, model):
+        pair = spec.params["outputs"]
+        if not (isinstance(pair, (list, tuple)) and len(pair) == 2):
+            raise InputError(f"{spec.where}.outputs", f"expected [output, output], got {pair!r}")
+        a, b = (_scalar_output(model, n, f"{spec.where}.outputs[{i}]") for i, n in enumerate(pair))
+        args = _point_symbols(model)
+        f = ca.Function(f"difference_{spec.name}", args, [a(*args) - b(*args)])
+        return Constraint(spec.name, spec.where, f, tuple(spec.params["bounds"]), "path")

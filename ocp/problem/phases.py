@@ -43,7 +43,7 @@ from .spec import (
 )
 
 #: keys a phase may set (besides its duration); the others are shared by all phases
-PHASE_KEYS = ("dynamics", "mesh", "variables", "goals", "constraints", "guess", "metrics", "references")
+PHASE_KEYS = ("dynamics", "mesh", "variables", "goals", "constraints", "guess", "metrics", "references", "start")
 #: goal types that need absolute, fixed times
 TIMED_GOALS = ("state_tracking", "contact_tracking")
 
@@ -76,6 +76,8 @@ def load_spec(path: str | Path, overrides: Mapping[str, Any] | None = None) -> P
 def parse_phased(data: Mapping, file: str) -> PhasedSpec:
     r = Reader(file)
     top = {k: v for k, v in data.items() if k not in ("phases", "continuity", "time")}
+    if top.get("start") is not None:
+        r.fail("start", "a phased problem's held start belongs in its first phase (phases.<first>.start)")
     phases = data["phases"]
     if not isinstance(phases, Mapping) or not phases:
         r.fail("phases", f"expected a mapping of phase name to its settings, got {describe(phases)}")
@@ -101,6 +103,8 @@ def parse_phased(data: Mapping, file: str) -> PhasedSpec:
         lo, hi = _interval(r, phase["duration"], f"{key}.duration", "s")
         if lo <= 0:
             r.fail(f"{key}.duration", f"expected a positive duration in s, got {phase['duration']}")
+        if "start" in phase and names:
+            r.fail(f"{key}.start", "only the first phase may have a held start (the others continue the one before)")
         merged = deep_merge(top, {k: v for k, v in phase.items() if k != "duration"})
         merged["name"] = f"{problem}.{name}"
         relative = t_start is None

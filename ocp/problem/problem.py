@@ -35,6 +35,8 @@ class Problem:
     infos: dict[str, VariableInfo]
     goals: tuple[Goal, ...]
     constraints: tuple[Constraint, ...]
+    #: the held start's pre-solve (ocp/problem/start.py), or None
+    start: object = None
 
     @property
     def name(self) -> str:
@@ -71,7 +73,27 @@ def build_problem(spec: ProblemSpec) -> Problem:
     keyed = goal_parameters(spec.goals, spec.parameters)
     goals = tuple(make_goal(g, model, base, not spec.free_final_time, keyed.get(g.name)) for g in spec.goals)
     constraints = tuple(make_constraint(c, model) for c in spec.constraints)
-    return Problem(spec, model, infos, goals, constraints)
+    problem = Problem(spec, model, infos, goals, constraints)
+    if spec.start is not None:
+        from .start import HeldStart, with_held_initial
+
+        held = HeldStart(problem, spec.start, tuple(make_constraint(c, model) for c in spec.start.constraints))
+        point = held.solve(nominal_parameters(model))  # a pose that cannot be held fails here, as input
+        infos = with_held_initial(infos, point, [*model.state_names, *model.control_names])
+        problem = dataclasses.replace(problem, infos=infos, start=held)
+    return problem
+
+
+def nominal_parameters(model) -> np.ndarray:
+    """The model's parameter vector at the parameters' values (design variables: their guesses,
+    else their bounds' midpoints), SI units."""
+    out = []
+    for par in getattr(model, "parameters", ()):
+        if not par.optimized:
+            out.append(par.value)
+        else:
+            out.append(par.guess if par.guess is not None else 0.5 * (par.bounds[0] + par.bounds[1]))
+    return np.array(out, dtype=float)
 
 
 def _default_scale(lo: float, hi: float) -> float:

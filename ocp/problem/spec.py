@@ -23,7 +23,7 @@ SCHEMES = ("trapezoidal", "hermite_simpson", "radau")
 MODES = ("implicit", "explicit")
 
 TOP_KEYS = ("kind", "name", "extends", "model", "dynamics", "time", "mesh", "variables", "goals", "constraints",
-            "solver", "guess", "parameters", "metrics", "references")
+            "solver", "guess", "parameters", "metrics", "references", "start")
 #: kinds of YAML files (``kind:``; default problem): optimal-control problems (``sinew solve``) and
 #: static optimisation on prescribed motion (``sinew static``) and static vs dynamic (``sinew compare``), ocp/static
 KINDS = ("problem", "static", "compare", "study")
@@ -308,6 +308,7 @@ class ProblemSpec:
     metrics: tuple[str, ...] = ()  # task metric sets (METRIC_SETS)
     references: dict[str, str] = field(default_factory=dict)  # {coordinates|grf: table path} for figures, resolved
     resolved: dict[str, Any] = field(default_factory=dict)  # the merged YAML, for run.yaml
+    start: StartSpec | None = None  # a held start (static pre-solve, ocp/problem/start.py), or None
 
     @property
     def dynamics(self) -> DynamicsOptions:
@@ -515,13 +516,36 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     if not isinstance(metrics, list) or any(m not in METRIC_SETS for m in metrics):
         r.fail("metrics", f"expected a list of metric sets from {', '.join(METRIC_SETS)}, got {describe(metrics)}")
     references = _references(r, data.get("references", {}) or {}, file)
+    start = _start(r, data.get("start"))
     return ProblemSpec(name=name, file=file, model=model, mode=mode, actuators=tuple(actuators), initial_time=t0,
                        final_time=tf, mesh=MeshSpec(intervals, scheme, degree, tuple(refine_from), density), variables=variables, goals=goals,
                        constraints=constraints, solver=solver, guess=dict(guess), contact=contact,
                        resolved=copy.deepcopy(dict(data)), passive=tuple(passive), parameters=tuple(parameters),
                        muscles=muscles, loops=tuple(loops), components=tuple(components), metrics=tuple(metrics),
                        references=references, motion=motion, external_loads=loads,
-                       external_loads_where=r.where("dynamics.external_loads") if loads else "")
+                       external_loads_where=r.where("dynamics.external_loads") if loads else "", start=start)
+
+
+@dataclass(frozen=True)
+class StartSpec:
+    """``start:`` of a problem file (ocp/problem/start.py): ``type`` (``held``) and the extra
+    ``constraints`` of the pre-solve (ConstraintSpecs)."""
+
+    type: str
+    constraints: tuple = ()
+    where: str = ""
+
+
+def _start(r: Reader, data: Any) -> StartSpec | None:
+    """``start: {type: held, constraints: {...}}`` (ocp/problem/start.py), or None."""
+    if data is None:
+        return None
+    d = r.mapping(data, "start", ("type", "constraints"), required=("type",))
+    if d["type"] != "held":
+        r.fail("start.type", f"expected held (a static pre-solve of the initial pose), got {describe(d['type'])}")
+    constraints = tuple(_constraint(r, n, c, "start.constraints")
+                        for n, c in _named(r, d.get("constraints", {}) or {}, "start.constraints").items())
+    return StartSpec("held", constraints, r.where("start"))
 
 
 def _references(r: Reader, data: Any, file: str) -> dict[str, str]:
@@ -667,11 +691,11 @@ def _goal(r: Reader, name: str, value: Any) -> GoalSpec:
     return GoalSpec(name, cls.type_name, weight, params, r.where(key))
 
 
-def _constraint(r: Reader, name: str, value: Any) -> ConstraintSpec:
+def _constraint(r: Reader, name: str, value: Any, section: str = "constraints") -> ConstraintSpec:
     """A constraint entry checked against its registered type's declared keys."""
     from .goals import CONSTRAINTS
 
-    key = f"constraints.{name}"
+    key = f"{section}.{name}"
     cls = CONSTRAINTS.lookup(r, value, key)
     return ConstraintSpec(name, cls.type_name, read_keys(r, value, key, cls.keys), r.where(key))
 

@@ -4,7 +4,10 @@ At a converged point ``w*(p)`` of ``min f(w, p) s.t. lbg ≤ g(w, p) ≤ ubg, lb
 with CasADi's Lagrangian ``L = f + λ_gᵀ g + λ_wᵀ w``:
 
 * **objective** (envelope theorem): ``df*/dp = ∂L/∂p = ∂f/∂p + λ_gᵀ ∂g/∂p`` (bounds on ``w``
-  are numbers, so they do not depend on ``p``); no linear solve.
+  are numbers, so they do not depend on ``p``); no linear solve. With a held start
+  (ocp/problem/start.py) the first grid point is fixed at the pre-solve's optimum, which does
+  depend on ``p``: its derivative ``dw₀/dp`` (the pre-solve's own parametric sensitivity) is
+  chained in, ``- λ_w₀ᵀ dw₀/dp`` here and as known moves of those variables below.
 * **any expression** ``m(w, p)`` (parametric NLP sensitivity, Fiacco 1976, in the
   interior-point form of sIPOPT, Pirnay et al. 2012): differentiate the primal-dual optimality
   conditions of Ipopt's barrier problem at the solution,
@@ -134,6 +137,10 @@ class Sensitivities:
     def __init__(self, run, names: list[str], where: str = "sensitivities"):
         self.run, self.names = run, list(names)
         nlp = run.nlp
+        if nlp.bounds_of is not None and nlp.bounds_jacobian is None and self.names:
+            raise InputError(where, "sensitivities of a multi-phase problem with a held start (start: held) are "
+                                    "not supported: the pre-solve's derivative is chained into single-phase "
+                                    "problems only")
         exprs = [expression(run, n, where) for n in self.names]
         w, p = nlp.w, nlp.p
         lam = ca.MX.sym("lam_g", nlp.g.numel())
@@ -170,10 +177,15 @@ class Sensitivities:
         envelope = np.asarray(f_p.todense()).ravel() + np.asarray(g_p.T @ lam_g).ravel()
         if not cols:
             return Sensitivity(values, out)
+        held_idx, held_dw = np.zeros(0, int), np.zeros((0, len(cols)))
+        if nlp.bounds_jacobian is not None:  # a held start: its fixed variables move with p
+            held_idx, held_dw = nlp.bounds_jacobian(p)
+            held_dw = held_dw[:, cols]
+            envelope = envelope - lam_w[held_idx] @ held_dw  # d f*/d(bound) = -λ_w at a fixed variable
         if not primal and all(n == "objective" for n in self.names):  # the envelope theorem suffices
             return Sensitivity(values, {**out, "objective": envelope} if self.names else out)
         g_val = np.array(nlp._g_function(w, p)).ravel()
-        sig_w = barrier_weights(w, nlp.lbw, nlp.ubw, lam_w)
+        sig_w = barrier_weights(w, *nlp.bounds(p), lam_w)
         sig_g = barrier_weights(g_val, nlp.lbg, nlp.ubg, lam_g)
         H, J = (_sparse(a) for a in self._second_order(w, p, lam_g))
         if (sps.triu(H) != H).nnz == 0:  # upper triangle: mirror it
@@ -190,12 +202,15 @@ class Sensitivities:
             D = np.where(np.isfinite(sig_g[rows]), 1.0 / sig_g[rows], 0.0)
         H_FF = H.tocsr()[free][:, free] + sps.diags(sig_w[free])
         rhs = -sps.vstack([L_wp.tocsr()[free], g_p.tocsr()[rows]]).toarray()
+        if held_idx.size:  # the held start's fixed variables move by held_dw: their effect on the rest
+            rhs -= np.vstack([H.tocsr()[free][:, held_idx] @ held_dw, J.tocsr()[rows][:, held_idx] @ held_dw])
         sol_kkt, note = _solve_kkt(H_FF, J_AF, D, rhs)
         if sol_kkt is None:
             return Sensitivity(values, {**out, "objective": envelope} if "objective" in out else out,
                                error=note, **info)
         dw = np.zeros((nlp.n_variables, len(cols)))
         dw[free] = sol_kkt[:free.size]
+        dw[held_idx] = held_dw
         dlam = np.zeros((nlp.n_constraints, len(cols)))
         dlam[rows] = sol_kkt[free.size:]
         dm = m_w @ dw + m_p.toarray()

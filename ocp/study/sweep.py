@@ -116,7 +116,7 @@ def solve_point(study: StudySpec, point: Point, previous, log_dir: Path):
         if predictor is not None:
             dw, dlam, p_prev = predictor
             step = _axis_values(study, run, params) - p_prev
-            tau = _fraction_to_boundary(prev_sol.w, dw @ step, run.nlp.lbw, run.nlp.ubw)
+            tau = _fraction_to_boundary(prev_sol.w, dw @ step, *run.nlp.bounds(run.parameter_vector(params)))
             start = prev_sol.replace(w=prev_sol.w + tau * (dw @ step), lam_g=prev_sol.lam_g + tau * (dlam @ step))
         return run, sens, run.solve(warm=start, parameters=params), str(prev_k), report, piece
     return run, sens, run.solve(guess=prev_sol.unseal(), parameters=params), f"interpolated from {prev_k}", report, piece

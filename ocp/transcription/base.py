@@ -7,6 +7,8 @@ the whole grid with ``Function.map`` (no per-node inlining).
 """
 from __future__ import annotations
 
+import functools
+
 import time
 
 import casadi as ca
@@ -248,7 +250,49 @@ class Transcription:
                    p_default=np.array([params[i].value for i in fixed], dtype=float), f=f, g=ca.vertcat(*g) if g else ca.MX(0, 1), lbw=lb, ubw=ub,
                    lbg=np.concatenate(lbg) if lbg else np.zeros(0), ubg=np.concatenate(ubg) if ubg else np.zeros(0),
                    layout=layout, g_labels=tuple(labels), g_blocks=blocks, time=times, objective_terms=obj_terms,
+                   bounds_of=None if pb.start is None else functools.partial(
+                       _held_bounds, pb.start, layout, lb, ub, params, fixed, design),
+                   bounds_jacobian=None if pb.start is None else functools.partial(
+                       _held_bounds_jacobian, pb.start, layout, params, fixed, design),
                    goal_names=tuple(n for n, _ in terms), build_time_s=time.perf_counter() - t_start,
                    scheme=sch.name, n_intervals=N, quadrature=self.quadrature_weights(),
                    fractions=self.grid_fractions(), grid_calls=tuple(grid_calls), threads=self.n_threads,
                    grid=ca.Function("grid", [w, p_nlp], [X, Z, U, P], ["w", "p"], ["X", "Z", "U", "P"]))
+
+
+def _model_parameters(params, fixed, design, p) -> np.ndarray:
+    """The model's parameter vector for NLP parameter values p (design variables at their guesses)."""
+    P = np.zeros(len(params))
+    for k, i in enumerate(fixed):
+        P[i] = p[k]
+    for i in design:
+        par = params[i]
+        P[i] = par.guess if par.guess is not None else 0.5 * (par.bounds[0] + par.bounds[1])
+    return P
+
+
+def _held_rows(layout) -> list[tuple[int, str]]:
+    """(index in w, name) of the first grid point's states and (unless Radau) controls."""
+    rows = [(layout.x_slice.start + i, n) for i, n in enumerate(layout.state_names)]
+    if layout.n_u_points == layout.n_points:  # Radau's first point has no controls of its own
+        rows += [(layout.u_slice.start + i, n) for i, n in enumerate(layout.control_names)]
+    return rows
+
+
+def _held_bounds(held, layout, lb, ub, params, fixed, design, p):
+    """(lbw, ubw) with the first grid point's states (and, with controls of its own, controls)
+    at the held start for NLP parameter values ``p``."""
+    point = held.solve(_model_parameters(params, fixed, design, p))
+    lb, ub = lb.copy(), ub.copy()
+    for k, name in _held_rows(layout):
+        lb[k] = ub[k] = point.values[name] / layout.scale[k]
+    return lb, ub
+
+
+def _held_bounds_jacobian(held, layout, params, fixed, design, p):
+    """(indices in w, d(scaled bound)/dp) of the variables the held start fixes."""
+    J = held.jacobian(_model_parameters(params, fixed, design, p))[:, fixed]
+    rows = _held_rows(layout)
+    index = {n: i for i, n in enumerate(held.names)}
+    idx = np.array([k for k, _ in rows], dtype=int)
+    return idx, np.array([J[index[n]] / layout.scale[k] for k, n in rows]).reshape(len(rows), len(fixed))
