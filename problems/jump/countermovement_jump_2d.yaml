@@ -2,16 +2,19 @@
 #   mass at take-off, z_com(tf) + max(v_z(tf), 0)^2 / (2 g), reported as jump_height_m relative
 #   to upright standing.
 # Introduction: the planar 2D_gait model (10 coordinates, 18 muscles, heel and forefoot contact
-#   spheres per foot, lumbar torque actuator) starts at rest standing upright (all joint angles
-#   0, pelvis tilt free within +-0.1 rad, pelvis height free, and the contact carries exactly
-#   the body weight at t = 0: static_start); the optimiser chooses the countermovement (how deep and how fast to squat) and the
-#   push-off. The phase ends at take-off (free final time), when the vertical ground reaction
-#   has fallen to (almost) zero; the forefoot spheres stay on the ground until then. Left and
-#   right excitations are equal. Same as squat_jump_2d.yaml except the start and the missing
-#   no-countermovement constraint. The automatic guess goes from standing down into a squat
-#   (at 60 % of its 0.9 s) and up to a plantar-flexed take-off pose, with the feet on the ground
-#   (see guess:). The problem has many local optima, so it is also solved from a deeper, faster
-#   countermovement (guess.starts) and the higher jump is the answer (docs/jump.md).
+#   spheres per foot, lumbar torque actuator) starts from held upright standing (start: held):
+#   hip, knee and lumbar angles 0; pelvis height, pelvis tilt (within +-0.1 rad) and the ankles
+#   adjusted so that the body is in full static equilibrium on flat feet (soles within 2 deg,
+#   at least 20 N under each heel and forefoot sphere), with the smallest activations that
+#   hold it; that state is the fixed initial state. The optimiser chooses the countermovement
+#   (how deep and how fast to squat) and the push-off. The phase ends at take-off (free final
+#   time, bound not active), when the vertical ground reaction has fallen to (almost) zero; the
+#   forefoot spheres stay on the ground until then. Left and right excitations are equal. Same
+#   as squat_jump_2d.yaml except the start and the missing no-countermovement constraints. The
+#   automatic guess goes from standing down into a squat (at 60 % of its 0.9 s) and up to a
+#   plantar-flexed take-off pose, with the feet on the ground (see guess:). The problem has
+#   many local optima, so it is also solved from a deeper, faster countermovement
+#   (guess.starts) and the higher jump is the answer (docs/jump.md).
 # States: /q/* and /qdot/* of the 10 coordinates (rad, m; rad/s, m/s),
 #   /muscle/<m>/activation (-) and /muscle/<m>/tendon_force (normalized, -) of the 18 muscles.
 # Controls: /control/<m>/excitation (-), /control/<m>/tendon_force_derivative (1/s),
@@ -23,22 +26,21 @@ dynamics:
   muscles: {tendon: implicit}   # elastic tendons: normalized tendon force states, equilibrium as a path constraint
   actuators:
     lumbar: {optimal_force: 150.0, bounds: [-1, 1]}   # N m; replaces the model's lumbarAct (force 1, control +-150)
-time: {final: [0.3, 1.2]}   # s
+time: {final: [0.3, 1.6]}   # s
 mesh: {intervals: 30, scheme: hermite_simpson}
 variables:
-  /q/pelvis_tilt: {bounds: [-1.2, 0.5], initial: [-0.1, 0.1]}
+  /q/pelvis_tilt: {bounds: [-1.2, 0.5], initial: [-0.1, 0.1]}   # rad: adjusted by the held start
   /q/pelvis_tx: {bounds: [-0.5, 0.5]}
   /q/pelvis_ty: {bounds: [0.6, 1.5]}
   "/q/hip_flexion_.*": {bounds: [-0.5, 2.0], initial: 0.0}
   "/q/knee_angle_.*": {bounds: [-2.0, 0.0], initial: 0.0}
-  "/q/ankle_angle_.*": {initial: 0.0}
+  "/q/ankle_angle_.*": {initial: [-0.1, 0.3]}   # rad: adjusted by the held start
   /q/lumbar: {bounds: [-1.0, 0.5], initial: 0.0}
   "/qdot/.*": {bounds: [-30, 30], initial: 0.0}
 goals:
   height: {type: endpoint, output: com_apex_height, at: final, sense: maximize, weight: 1.0}
   effort: {type: effort, weight: 0.01}
 constraints:
-  static_start: {type: endpoint, output: "contact_force[1]", at: initial, bounds: [608.0123, 608.0123]}   # N: body weight (62 kg x 9.80665), at rest
   rising: {type: endpoint, output: "com_velocity[1]", at: final, bounds: [0, 10]}      # m/s
   takeoff: {type: endpoint, output: "contact_force[1]", at: final, bounds: [0, 5]}     # N
   toe_r: {type: path, output: "contactFront_r/position[1]", bounds: [-1.0, 0.016]}     # m (radius 0.015)
@@ -53,8 +55,17 @@ constraints:
     ["/control/gastroc_l/excitation", "/control/gastroc_r/excitation"],
     ["/control/soleus_l/excitation", "/control/soleus_r/excitation"],
     ["/control/tib_ant_l/excitation", "/control/tib_ant_r/excitation"]]}
+start:   # the initial state: held upright standing (docs/problem_yaml.md, "Held starts")
+  type: held
+  constraints:   # as squat_jump_2d.yaml: soles flat within 2 deg, CoP between heel and forefoot
+    flat_r: {type: difference, outputs: ["contactHeel_r/position[1]", "contactFront_r/position[1]"], bounds: [0.0149, 0.0251]}
+    flat_l: {type: difference, outputs: ["contactHeel_l/position[1]", "contactFront_l/position[1]"], bounds: [0.0149, 0.0251]}
+    heel_r: {type: path, output: "contact/contactHeel_r/force[1]", bounds: [20, 1.0e6]}    # N
+    heel_l: {type: path, output: "contact/contactHeel_l/force[1]", bounds: [20, 1.0e6]}
+    forefoot_r: {type: path, output: "contact/contactFront_r/force[1]", bounds: [20, 1.0e6]}
+    forefoot_l: {type: path, output: "contact/contactFront_l/force[1]", bounds: [20, 1.0e6]}
 metrics: [jump]
-solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 1500, compile: true}   # per-point derivatives as C, compiled once (docs/performance.md)
+solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 2500, compile: true}   # from its own guess it converges in 1430 iterations; per-point derivatives as C, compiled once (docs/performance.md)
 guess:
   type: linear
   final_time: 0.9

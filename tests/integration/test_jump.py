@@ -39,12 +39,16 @@ def test_squat_jump_solves_and_jumps(jump):
     assert grf[-1] <= 5.0 + 1e-3  # take-off
     body = run.problem.model.skeleton.spec
     weight = sum(b.mass for b in body.bodies) * np.linalg.norm(body.gravity)
-    assert abs(grf[0] - weight) < 1e-3  # N: at rest, the ground carries the body weight (static_start)
+    assert abs(grf[0] - weight) < 1e-3  # N: held at rest, the ground carries the body weight (start: held)
     for name in sol.state_names:
         if name.endswith("/activation"):
             a = sol.get(name)
             assert a.min() >= 0.01 - 1e-6 and a.max() <= 1.0 + 1e-6
     assert set(m["peak_muscle_force_over_f0"]) == set(run.problem.model.muscles.names)
+    held = info["held_start"]  # summary.json reports the held squat: the given pose, low antagonists
+    assert held["/q/knee_angle_r"] == pytest.approx(-1.2217, abs=1e-9)
+    assert held["/muscle/tib_ant_r/activation"] == pytest.approx(0.01, abs=1e-6)
+    assert held["/muscle/vasti_r/activation"] == pytest.approx(sol.get("/muscle/vasti_r/activation")[0])
 
 
 def test_standing_reference_height_is_the_static_standing_com():
@@ -60,15 +64,17 @@ def test_resimulated_excitations_follow_the_collocated_motion(jump):
     """From each mesh node, integrate the explicit model (forward dynamics, explicit tendon
     dynamics: only excitations and the lumbar control are inputs) under the interpolated optimal
     controls over one mesh interval; the coordinates reach the next
-    node's collocated values (rad or m). Measured at 15 intervals, with the body weight
+    node's collocated values (rad or m). Measured at 15 intervals from the held squat
+    (start: held): median 0.0066, max 0.016. Before, with the body weight
     on the ground at t = 0 (`static_start`), from the guess taking off at 0.6 s (88 iterations,
     0.238 m): median 0.021, max 0.044 (from the earlier guess taking off at 0.4 s: 0.023 and
     0.072; at 20 intervals 0.010 and 0.049; before `static_start`, at 15, 0.007 and 0.05). The
     error is the collocation error of the stiff contact on this coarse mesh; the median bound
-    was 0.02 before `static_start`."""
+    was 0.02 before `static_start`. The explicit model only re-simulates, so it needs no held
+    start of its own (`start: null`)."""
     _, sol, _ = jump
     explicit = build_problem(load_problem_spec(PROBLEM, {"mesh.intervals": INTERVALS, "mesh.refine_from": [],
-                                                         "dynamics.mode": "explicit",
+                                                         "dynamics.mode": "explicit", "start": None,
                                                          "dynamics.muscles.tendon": "explicit"}))
     model = explicit.model
     assert list(model.state_names) == list(sol.state_names)

@@ -47,10 +47,13 @@ def test_arm_reach_with_exact_wrapping_paths():
 @pytest.mark.parametrize("problem", ["squat_jump_2d", "countermovement_jump_2d"])
 def test_full_size_jumps(problem):
     """The shipped jumps as `sinew solve` runs them, from their automatic guesses, on 30
-    intervals, elastic tendons, starting with the body weight on the ground: each from its own
-    guess and its guess.starts, keeping the lowest objective (measured: squat jump 0.302, 0.189
-    and 0.211 m, so 0.302 m from its own guess, take-off 2.13 m/s; countermovement jump 0.254
-    and 0.269 m, so 0.269 m, 2.14 m/s)."""
+    intervals, elastic tendons, from a held start (start: held): each from its own guess and its
+    guess.starts, keeping the lowest objective. Measured on 2026-12-22 (2-core EPYC): squat jump
+    0.3386, 0.3311 and 0.3311 m, so 0.3386 m, take-off 2.265 m/s at 0.545 s, peak vGRF 3.25 BW;
+    countermovement jump 0.4141 m from both starts, 2.725 m/s, 2.64 BW (its take-off at 1.6 s is
+    its final-time bound, docs/jump.md). The headline numbers are pinned: heights within 5 mm
+    (the squat jump's nearest other local optimum is 7.5 mm below, and Ipopt's tolerance of
+    1e-4 on the objective is 0.1 mm), take-off speeds within 0.05 m/s, peak vGRF within 0.1 BW."""
     from ocp.run import solve_continued, summary
 
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")
@@ -58,8 +61,13 @@ def test_full_size_jumps(problem):
     assert sol.success, sol.status
     assert run.nlp.n_intervals == 30
     m = summary(run, sol, 0.0)["metrics"]
-    assert m["jump_height_m"] > 0.15
-    assert m["takeoff_vertical_velocity_mps"] > 1.2
+    print(f"\n{problem}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if isinstance(v, float)))
+    print(f"{problem} starts: " + ", ".join(f"{st['objective']:.6g} ({st['status']})" for st in report.get("starts", [])))
+    documented = {"squat_jump_2d": (0.3386, 2.265, 3.254), "countermovement_jump_2d": (0.4141, 2.725, 2.642)}
+    height, speed, grf = documented[problem]
+    assert m["jump_height_m"] == pytest.approx(height, abs=0.005)
+    assert m["takeoff_vertical_velocity_mps"] == pytest.approx(speed, abs=0.05)
+    assert m["peak_vertical_grf_bw"] == pytest.approx(grf, abs=0.1)
     starts = report.get("starts", [])
     assert len(starts) == 1 + len(spec.guess["starts"]) and all(st["status"] == "success" for st in starts)
     (best,) = [st for st in starts if st["chosen"]]
@@ -119,11 +127,14 @@ def test_full_size_gait_tracking_then_prediction():
 
     track = Run.build(load_problem_spec(ROOT / "problems/gait/track_2d.yaml"), print_level=0)
     tracked = track.solve()
+    print(f"\ntrack_2d: objective {tracked.objective:.6g}, {tracked.status}, {tracked.iterations} iterations")
     assert tracked.success, tracked.status
     run = Run.build(load_problem_spec(ROOT / "problems/gait/predict_2d.yaml"), print_level=0)
     sol = run.solve(guess=tracked)
     assert sol.success, sol.status
     m = summary(run, sol, 0.0)["metrics"]
+    print(f"predict_2d: objective {sol.objective:.6g}, {sol.iterations} iterations, " + ", ".join(f"{k} {v:.4g}" for k, v in m.items()
+                                                                    if isinstance(v, float)))
     x = sol.get("/q/pelvis_tx")
     assert (x[-1] - x[0]) / (sol.time[-1] - sol.time[0]) == pytest.approx(1.2, abs=1e-3)
     assert 0.4 - 1e-6 <= sol.time[-1] <= 0.6 + 1e-6

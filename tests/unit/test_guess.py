@@ -57,14 +57,17 @@ def test_guess_via_points_make_the_state_guess_piecewise_linear():
             "guess.via": [{"at": 0.25, "values": {"/q/knee_angle_.*": -1.0}},
                           {"at": 0.5, "values": {"/q/knee_angle_.*": -0.5, "/q/lumbar": -0.2}}]}
     spec = load_problem_spec(ROOT / "problems/jump/countermovement_jump_2d.yaml", over)
-    g = Run.build(spec, print_level=0).default_guess()
+    run = Run.build(spec, print_level=0)
+    g = run.default_guess()
     s = (g.time - g.time[0]) / (g.time[-1] - g.time[0])
     knee = np.interp(s, [0, 0.25, 0.5, 1], [0.0, -1.0, -0.5, 0.0])
     np.testing.assert_allclose(g.get("/q/knee_angle_r"), knee, atol=1e-12)
     np.testing.assert_allclose(g.get("/q/knee_angle_l"), knee, atol=1e-12)
     np.testing.assert_allclose(g.get("/q/lumbar"), np.interp(s, [0, 0.5, 1], [0.0, -0.2, 0.0]), atol=1e-12)
     ankle_final = spec.guess["final"]["/q/ankle_angle_.*"]
-    np.testing.assert_allclose(g.get("/q/ankle_angle_r"), ankle_final * s, atol=1e-12)
+    ankle0 = run.problem.infos["/q/ankle_angle_r"].initial[0]  # the held start's ankle angle
+    assert ankle0 != 0.0
+    np.testing.assert_allclose(g.get("/q/ankle_angle_r"), ankle0 + (ankle_final - ankle0) * s, atol=1e-12)
 
 
 def test_guess_via_values_of_one_state_from_several_patterns_combine():
