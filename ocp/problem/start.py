@@ -53,16 +53,6 @@ class HeldPoint:
     lam_x: np.ndarray = None
     lam_g: np.ndarray = None
 
-    def summary(self, model) -> dict:
-        """Activations and torque-actuator controls of the held pose, for summary.json."""
-        keep = [n for n in self.values if n.endswith("/activation") or n.startswith("/q/")]
-        return {"objective": self.objective, "status": self.status, "iterations": self.iterations,
-                "values": {n: self.values[n] for n in keep}}
-
-
-def _effort_rows(names: list[str], prefix: str) -> list[int]:
-    return [i for i, n in enumerate(names) if n.startswith(prefix)]
-
 
 class HeldStart:
     """The pre-solve of a problem with ``start: {type: held}`` (module docstring).
@@ -112,8 +102,8 @@ class HeldStart:
             if c.at in ("path", "initial"):
                 add(c.output(x, z, u, P), c.bounds[0], c.bounds[1], c.where)
         self.labels = labels
-        effort = [nx + i for i in _effort_rows(self.u_names, "/control/")
-                  if not self.u_names[i].endswith(("/excitation", "/tendon_force_derivative"))]
+        effort = [nx + i for i, n in enumerate(self.u_names)  # torque-actuator controls
+                  if not n.endswith(("/excitation", "/tendon_force_derivative"))]
         effort += [i for i, n in enumerate(self.x_names) if n.endswith("/activation")]
         span = np.where(np.isfinite(lb) & np.isfinite(ub) & (ub > lb), ub - lb, 1.0)
         pose = [i for i, n in enumerate(self.x_names) if n.startswith("/q/") and ub[i] > lb[i]]
