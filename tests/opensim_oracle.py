@@ -20,9 +20,10 @@ the answer, with every float exact (some tests compare to 1e-14 relative; gzip k
 small). It is found by a hash of the request's structure (everything but the float values
 and file hashes) and then must match: the same script, the same file contents and every
 float within ``REQUEST_RTOL`` (about 50 ulps, for platform differences in how the tests
-compute their inputs). An entry with the same structure that does not match is stale and fails
-the test; a request with no entry is skipped (or fails under ``SINEW_OPENSIM=reference``). In
-live mode a missing or stale entry gives an :class:`OpenSimReferenceWarning`.
+compute their inputs). An entry with the same structure that does not match is stale; stale
+and missing entries fail the test, also in live mode (where the live answer is known but a
+machine without OpenSim would have none): a test never passes or skips silently because the
+store lacks its answer. ``SINEW_RECORD_OPENSIM=1`` writes the live answers instead.
 """
 from __future__ import annotations
 
@@ -36,7 +37,6 @@ import math
 import os
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 from typing import Any
 
@@ -71,10 +71,6 @@ needs_opensim = pytest.mark.skipif(
 """Skip a test that needs OpenSim answers when neither live OpenSim nor the store can give them."""
 
 
-class OpenSimReferenceWarning(UserWarning):
-    """The stored OpenSim reference lacks (or has a stale) answer to a live request."""
-
-
 def run_opensim(script: str, request: Any, timeout: float = 300, skip_import_errors: bool = True) -> str:
     """stdout of `script` run with `request` (JSON) on stdin, by live OpenSim (never stored).
 
@@ -105,23 +101,22 @@ def opensim_json(script: str, request: Any, timeout: float = 300, skip_import_er
         else:
             found, problem = _lookup(store, script, canonical)
             if found is None:
-                warnings.warn(OpenSimReferenceWarning(
-                    f"{_rel(store)}: {problem or 'no stored answer for this request'}; run `{REGENERATE}`"),
-                    stacklevel=2)
+                _fail_unstored(store, problem, "live OpenSim answered, but the store must hold the answer too")
         return answer
     if MODE == "live":
         pytest.skip("opensim is not installed (SINEW_OPENSIM=live)")
     found, problem = _lookup(store, script, canonical)
     if found is not None:
         return copy.deepcopy(found["answer"])
-    if problem:  # an entry of this shape exists but does not match: the test changed
-        pytest.fail(f"stale OpenSim reference in {_rel(store)}: {problem}. Regenerate it where opensim is "
-                    f"installed: `{REGENERATE}`", pytrace=False)
-    message = (f"no stored OpenSim answer for this request in {_rel(store)} (new or changed test?); "
-               f"regenerate it where opensim is installed: `{REGENERATE}`")
-    if MODE == "reference":
-        pytest.fail(message + " [SINEW_OPENSIM=reference]", pytrace=False)
-    pytest.skip("opensim is not installed and " + message)
+    _fail_unstored(store, problem, "opensim is not installed" if not HAVE_OPENSIM else "SINEW_OPENSIM=reference")
+
+
+def _fail_unstored(store: Path, problem: str | None, context: str) -> None:
+    """Fail the test: the store has a stale entry for this request (`problem` says how it
+    differs: the test changed) or none at all (a new or changed test)."""
+    what = (f"stale OpenSim reference in {_rel(store)}: {problem}" if problem else
+            f"no stored OpenSim answer for this request in {_rel(store)} (new or changed test?)")
+    pytest.fail(f"{what} [{context}]. Regenerate it where opensim is installed: `{REGENERATE}`", pytrace=False)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -4,8 +4,8 @@ They are complete and current: every module that asks OpenSim has a store file r
 OpenSim version pinned in pyproject.toml; every entry belongs to an existing test, comes from the
 module's current script and the current content of the repository files it names, and is found
 again by its own request. The fallback itself: a stored answer is returned for its request (and
-for one that differs at rounding level), a changed request fails as stale and a new one is
-skipped (or fails under SINEW_OPENSIM=reference).
+for one that differs at rounding level), a changed request fails as stale and a new one fails
+as missing (with or without SINEW_OPENSIM=reference; never a silent skip).
 """
 from __future__ import annotations
 
@@ -115,7 +115,7 @@ def _set(value, path, new):
 def test_stored_answers_are_served_and_changed_requests_are_not(monkeypatch):
     """Without live OpenSim: the smallest stored request (without files) gets its answer, also
     with a float changed by 1e-15 relative; changed by 1e-9 it is stale (fails); with another
-    shape it is missing (skipped, or fails when the reference is forced)."""
+    shape it is missing, which fails too (also when the reference is forced)."""
     candidates = [(len(json.dumps(e["request"])), store, e) for store in STORES for e in oracle.load_store(store)["entries"]
                   if not list(_files(e["request"])) and _first_float(e["request"])]
     assert candidates
@@ -140,8 +140,8 @@ def test_stored_answers_are_served_and_changed_requests_are_not(monkeypatch):
     with pytest.raises(pytest.fail.Exception, match="script has changed"):
         oracle.opensim_json(script + "\n", entry["request"])
 
-    other_shape = {"not": entry["request"]}
-    with pytest.raises(pytest.skip.Exception, match="no stored OpenSim answer"):
+    other_shape = {"not": entry["request"]}  # missing: fails (never skips), also when the reference is forced
+    with pytest.raises(pytest.fail.Exception, match="no stored OpenSim answer"):
         oracle.opensim_json(script, other_shape)
     monkeypatch.setattr(oracle, "MODE", "reference")
     with pytest.raises(pytest.fail.Exception, match="no stored OpenSim answer"):
