@@ -26,8 +26,9 @@ dynamics:
   muscles: {tendon: implicit}   # elastic tendons: normalized tendon force states, equilibrium as a path constraint
   actuators:
     lumbar: {optimal_force: 150.0, bounds: [-1, 1]}   # N m; replaces the model's lumbarAct (force 1, control +-150)
-time: {final: [0.3, 1.6]}   # s
-mesh: {intervals: 30, scheme: hermite_simpson}
+time: {final: [0.3, 2.5]}   # s: the optimum takes off at 1.57 s, inside the bound (docs/jump.md)
+mesh: {intervals: 30, scheme: hermite_simpson,
+       density: [[0, 1], [0.7, 4]]}   # intervals 4x shorter over the last 30 %: the push-off (0.27 s) gets 11 of them, not 4
 variables:
   /q/pelvis_tilt: {bounds: [-1.2, 0.5], initial: [-0.1, 0.1]}   # rad: adjusted by the held start
   /q/pelvis_tx: {bounds: [-0.5, 0.5]}
@@ -65,7 +66,7 @@ start:   # the initial state: held upright standing (docs/problem_yaml.md, "Held
     forefoot_r: {type: path, output: "contact/contactFront_r/force[1]", bounds: [20, 1.0e6]}
     forefoot_l: {type: path, output: "contact/contactFront_l/force[1]", bounds: [20, 1.0e6]}
 metrics: [jump]
-solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 2500, compile: true}   # from its own guess it converges in 1430 iterations; per-point derivatives as C, compiled once (docs/performance.md)
+solver: {tolerance: 1.0e-4, constraint_tolerance: 1.0e-4, max_iterations: 2500, compile: true}   # from its own guess it converges in 326 iterations, from the second start in 1248; per-point derivatives as C, compiled once (docs/performance.md)
 guess:
   type: linear
   final_time: 0.9

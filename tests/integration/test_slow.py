@@ -50,10 +50,12 @@ def test_full_size_jumps(problem):
     intervals, elastic tendons, from a held start (start: held): each from its own guess and its
     guess.starts, keeping the lowest objective. Measured on 2026-12-22 (2-core EPYC): squat jump
     0.3386, 0.3311 and 0.3311 m, so 0.3386 m, take-off 2.265 m/s at 0.545 s, peak vGRF 3.25 BW;
-    countermovement jump 0.4141 m from both starts, 2.725 m/s, 2.64 BW (its take-off at 1.6 s is
-    its final-time bound, docs/jump.md). The headline numbers are pinned: heights within 5 mm
-    (the squat jump's nearest other local optimum is 7.5 mm below, and Ipopt's tolerance of
-    1e-4 on the objective is 0.1 mm), take-off speeds within 0.05 m/s, peak vGRF within 0.1 BW."""
+    countermovement jump (mesh denser over the push-off, final time free up to 2.5 s) 0.3996 and
+    0.3997 m, so 0.3996 m (the lower objective), 2.653 m/s at 1.571 s (inside its bound), 2.65
+    BW. The headline numbers are pinned: heights within 5 mm (the squat jump's nearest other
+    optimum at this tolerance is 7.5 mm below; a 1e-12 relative change of the squat angles moved
+    it by 1.2 mm, bench/jump_reproducibility.py), take-off speeds within 0.05 m/s, peak vGRF
+    within 0.1 BW; the countermovement jump's final time stays inside its bound."""
     from ocp.run import solve_continued, summary
 
     spec = load_problem_spec(ROOT / "problems/jump" / f"{problem}.yaml")
@@ -63,11 +65,12 @@ def test_full_size_jumps(problem):
     m = summary(run, sol, 0.0)["metrics"]
     print(f"\n{problem}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if isinstance(v, float)))
     print(f"{problem} starts: " + ", ".join(f"{st['objective']:.6g} ({st['status']})" for st in report.get("starts", [])))
-    documented = {"squat_jump_2d": (0.3386, 2.265, 3.254), "countermovement_jump_2d": (0.4141, 2.725, 2.642)}
+    documented = {"squat_jump_2d": (0.3386, 2.265, 3.254), "countermovement_jump_2d": (0.3996, 2.653, 2.648)}
     height, speed, grf = documented[problem]
     assert m["jump_height_m"] == pytest.approx(height, abs=0.005)
     assert m["takeoff_vertical_velocity_mps"] == pytest.approx(speed, abs=0.05)
     assert m["peak_vertical_grf_bw"] == pytest.approx(grf, abs=0.1)
+    assert sol.time[-1] < spec.final_time[1] - 0.05  # free final time, its bound not active (DECISIONS.md)
     starts = report.get("starts", [])
     assert len(starts) == 1 + len(spec.guess["starts"]) and all(st["status"] == "success" for st in starts)
     (best,) = [st for st in starts if st["chosen"]]
@@ -142,3 +145,4 @@ def test_full_size_gait_tracking_then_prediction():
     assert 0.5 < m["stance_fraction"] < 0.7
     assert 1.0 < m["peak_vertical_grf_bw"] < 3.0
     assert 1.5 < m["peak_hip_joint_reaction_bw"] < 5.0 and 1.5 < m["peak_knee_joint_reaction_bw"] < 5.0
+
