@@ -56,7 +56,7 @@ phases:
       /q/pelvis_tilt: {initial: [-0.55, -0.3]}
       "/q/hip_flexion_.*": {initial: 1.2217}
       "/q/knee_angle_.*": {initial: -1.2217}
-      "/q/ankle_angle_.*": {initial: [0.2, 0.52]}   # rad: adjusted by the held start
+      "/q/ankle_angle_.*": {initial: 0.4363}
       /q/lumbar: {initial: -0.3491}
       "/qdot/.*": {initial: 0.0}
     constraints:
@@ -64,15 +64,10 @@ phases:
       takeoff: {type: endpoint, output: "contact_force[1]", at: final, bounds: [0, 5]}   # N
       toe_r: {type: path, output: "contactFront_r/position[1]", bounds: [-1.0, 0.016]}   # m (radius 0.015)
       toe_l: {type: path, output: "contactFront_l/position[1]", bounds: [-1.0, 0.016]}
-    start:   # a held squat, as squat_jump_2d.yaml
-      type: held
-      constraints:
-        flat_r: {type: difference, outputs: ["contactHeel_r/position[1]", "contactFront_r/position[1]"], bounds: [0.0149, 0.0251]}
-        flat_l: {type: difference, outputs: ["contactHeel_l/position[1]", "contactFront_l/position[1]"], bounds: [0.0149, 0.0251]}
-        heel_r: {type: path, output: "contact/contactHeel_r/force[1]", bounds: [20, 1.0e6]}    # N
-        heel_l: {type: path, output: "contact/contactHeel_l/force[1]", bounds: [20, 1.0e6]}
-        forefoot_r: {type: path, output: "contact/contactFront_r/force[1]", bounds: [20, 1.0e6]}
-        forefoot_l: {type: path, output: "contact/contactFront_l/force[1]", bounds: [20, 1.0e6]}
+      # Vertical balance at t = 0 instead of a held start (start: held), the one jump file that still types the
+      # body weight: from the held squat the optimiser found a flight that breaks the ballistic law between
+      # grid points (CoM rising 1 m, pelvis at its 1.8 m bound; docs/jump.md, "Two phases")
+      static_start: {type: endpoint, output: "contact_force[1]", at: initial, bounds: [608.0123, 608.0123]}   # N: body weight, at rest
     metrics: [jump]
     guess:
       type: linear

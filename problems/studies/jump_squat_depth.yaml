@@ -4,11 +4,14 @@
 #   (start: held) adjusts pelvis height and tilt and the ankles so the body is in static
 #   equilibrium on flat feet with the smallest holding activations, and hips and knees may not
 #   flex more than 1 deg beyond the start (no countermovement). The depth is a rebuilt key (the
-#   pose is the NLP's fixed first point, not an NLP parameter), so each point is solved from its
-#   neighbour's trajectory interpolated onto its own NLP, walked outward from 70 deg.
+#   pose is the NLP's fixed first point, not an NLP parameter). Every depth is solved cold, as
+#   `sinew solve` solves the squat jump (its own guess and guess.starts, the best kept): a warm
+#   start from the neighbouring depth's solution (same NLP layout) puts the fixed first point
+#   10 deg outside its new bounds, and from there the 80-deg point was still at primal
+#   infeasibility 1e3 after 8 minutes (2026-12-22).
 # Sensitivities: none (the depth is not an NLP parameter).
-# Note: the jump has many local optima (docs/jump.md); the study reports the optimum each
-#   neighbour leads to.
+# Note: the jump has many local optima (docs/jump.md); each depth reports the best of its
+#   starts.
 kind: study
 name: jump_squat_depth
 problem: ../jump/squat_jump_2d.yaml
@@ -24,4 +27,5 @@ parameters:   # rad: the hip and knee start angles and the bounds 1 deg beyond t
 combine: zip
 order: outward
 chains: 1
+warm_start: false   # every point cold, see above
 sensitivities: []

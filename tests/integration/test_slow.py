@@ -99,7 +99,10 @@ def test_two_phase_squat_jump_reaches_the_ballistic_apex():
     standing. Measured with one BLAS thread and the static start: 316 iterations, 348 s; apex
     1.0686 m predicted, 1.0687 m reached; jump height 0.115 m; take-off at 0.722 s, 0.91 m/s.
     (Before the static start: 262 iterations, 0.147 m. With two BLAS threads the same solve
-    reached another local optimum, 0.203 m, and the height bound was 0.15 m; docs/jump.md.)"""
+    reached another local optimum, 0.203 m, and the height bound was 0.15 m; docs/jump.md.)
+    From a held start (start: held) this test failed on 2026-12-22: the flight climbed to a CoM
+    of 2.05 m against a predicted apex of 1.089 m, a discretisation exploit between grid points
+    (docs/jump.md, "Two phases"); the file keeps the static start."""
     from ocp.analysis.metrics import output_along
     from ocp.problem.phases import load_spec
 
