@@ -123,7 +123,8 @@ def write_figures(study: StudySpec, table: list[dict], run_dir: str | Path) -> l
     for metric in metrics:
         fig, panels = plt.subplots(1, len(axes), figsize=(4.5 * len(axes), 3.4), squeeze=False)
         for ax, axis in zip(panels[0], axes):
-            others = [a.column for a in study.axes if a is not axis]
+            others = [a.column for a in axes if a is not axis]  # numeric axes only: a list-valued one (bounds)
+            # is not a group key (a zip study's bounds move with its values; unhashable, it crashed the figures)
             groups: dict[tuple, list[dict]] = {}
             for r in ok:
                 if metric in r:

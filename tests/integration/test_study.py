@@ -329,3 +329,22 @@ def test_a_failed_point_is_written_and_the_chain_goes_on(tmp_path, capsys):
     assert [r["status"] for r in rows] == ["success", "failed", "success"]
     assert rows[2]["warm_start"] == "0" and rows[1]["objective"]
     assert "2 of 3 points converged, 1 failed" in capsys.readouterr().out
+
+
+def test_figures_of_a_study_with_list_valued_parameters(tmp_path):
+    """A zip study that sweeps bounds (list values, as problems/studies/jump_squat_depth.yaml
+    does) draws its figures against the numeric parameters; the bounds are no group key (they
+    were, unhashable, and the figures crashed after every point had converged, 2026-12-22)."""
+    from ocp.study.results import write_figures
+    from ocp.study.spec import load_study_spec
+
+    study = load_study_spec(Path(__file__).resolve().parents[2] / "problems/studies/jump_squat_depth.yaml")
+    table = []
+    for k, (h, b) in enumerate([(0.8727, 0.8901), (1.0472, 1.0647), (1.2217, 1.2392), (1.3963, 1.4137)]):
+        row = {"point": k, "status": "success", "iterations": 10, "wall_time_s": 1.0, "jump_height_m": 0.3 + 0.01 * k}
+        for axis in study.axes:
+            row[axis.column] = ([-0.5, b] if "hip" in axis.column else [-b, 0.0]) if axis.column.endswith(".bounds") \
+                else (h if "hip" in axis.column else -h)
+        table.append(row)
+    written = write_figures(study, table, tmp_path)
+    assert written and all(p.is_file() for p in written)
