@@ -12,7 +12,6 @@ shared by all phases.
 from __future__ import annotations
 
 import functools
-
 import time
 from dataclasses import dataclass
 from itertools import pairwise

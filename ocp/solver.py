@@ -158,7 +158,7 @@ class Solver:
         solver = self._solver(warm, mu_init)
         if self.progress is not None:
             self.progress.reset()
-            self.progress.p_value = args["p"]
+            self.progress.p_value, self.progress.bounds = args["p"], (lbw, ubw)
         t = time.perf_counter()
         sol = solver(**args)
         elapsed = time.perf_counter() - t
@@ -213,6 +213,7 @@ class ProgressPrinter(ca.Callback):
         lag = nlp.f + ca.dot(lam_g, nlp.g)
         self._grad = ca.Function("grad_lagrangian", [nlp.w, nlp.p, lam_g], [ca.gradient(lag, nlp.w)]).expand()
         self.p_value = nlp.p_default
+        self.bounds = (nlp.lbw, nlp.ubw)  # (lbw, ubw) at p_value: set with it per solve
         self.iteration = 0
         self.start = time.perf_counter()
         self.construct("progress", {})
@@ -246,7 +247,7 @@ class ProgressPrinter(ca.Callback):
         x, f, g, lam_x, lam_g = (np.array(arg[i]).ravel() for i in range(5))
         p = self.p_value
         nlp = self.nlp
-        lbw, ubw = nlp.bounds(p)
+        lbw, ubw = self.bounds
         inf_pr = max(np.max(np.maximum(nlp.lbg - g, g - nlp.ubg), initial=0.0),
                      np.max(np.maximum(lbw - x, x - ubw), initial=0.0))
         inf_du = float(np.max(np.abs(np.array(self._grad(x, p, lam_g)).ravel() + lam_x), initial=0.0))

@@ -107,8 +107,7 @@ class HeldStart:
         effort += [i for i, n in enumerate(self.x_names) if n.endswith("/activation")]
         span = np.where(np.isfinite(lb) & np.isfinite(ub) & (ub > lb), ub - lb, 1.0)
         pose = [i for i, n in enumerate(self.x_names) if n.startswith("/q/") and ub[i] > lb[i]]
-        finite = np.isfinite(lb) & np.isfinite(ub)
-        mid = np.where(finite, 0.5 * (np.where(finite, lb, 0) + np.where(finite, ub, 0)), 0.0)
+        mid = _midpoints(lb, ub, 0.0)
         f = ca.sumsqr(w[effort]) + POSE_WEIGHT * ca.sumsqr((w[pose] - mid[pose]) / span[pose]) if pose else \
             ca.sumsqr(w[effort])
         nlp = {"x": w, "p": P, "f": f, "g": ca.vertcat(*g)}
@@ -129,9 +128,7 @@ class HeldStart:
         """Interval midpoints (the model's own guess where it has one), the feet on the ground
         as the problem's ``guess.ground_contact`` says."""
         model = self.problem.model
-        finite = np.isfinite(self.lb) & np.isfinite(self.ub)
-        w0 = np.where(finite, 0.5 * (np.where(finite, self.lb, 0) + np.where(finite, self.ub, 0)),
-                      np.clip(0.0, self.lb, self.ub))
+        w0 = _midpoints(self.lb, self.ub, np.clip(0.0, self.lb, self.ub))
         for i, n in enumerate(self.names):
             d = model.default_guess(n)
             if d is not None and self.lb[i] <= d <= self.ub[i]:
@@ -210,6 +207,13 @@ class HeldStart:
         out = np.zeros((len(self.names), P.size))
         out[F] = sol[:F.size]
         return out
+
+
+def _midpoints(lb: np.ndarray, ub: np.ndarray, fill) -> np.ndarray:
+    """Midpoints of the intervals [lb, ub] where both ends are finite, `fill` elsewhere."""
+    finite = np.isfinite(lb) & np.isfinite(ub)
+    return np.where(finite, 0.5 * (np.where(finite, lb, 0) + np.where(finite, ub, 0)), fill)
+
 
 def with_held_initial(infos: dict, held: HeldPoint, names) -> dict:
     """``infos`` with the initial intervals of `names` collapsed to the held values."""

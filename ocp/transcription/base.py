@@ -8,13 +8,13 @@ the whole grid with ``Function.map`` (no per-node inlining).
 from __future__ import annotations
 
 import functools
-
 import time
 
 import casadi as ca
 import numpy as np
 
 from ..nlp import NLP, GridCall, VarLayout
+from ..problem.problem import nominal_parameters
 from .schemes import Scheme
 
 
@@ -246,28 +246,26 @@ class Transcription:
         times = ca.Function("grid_times", [tf_sym], [t0 + (tf_sym - t0) * ca.DM(self.grid_fractions())])
         obj_terms = ca.Function("objective_terms", [w, p_nlp],
                                 [ca.vertcat(*[t for _, t in terms]) if terms else ca.MX(0, 1)])
+        nominal = nominal_parameters(model)  # the model's parameter vector, for a held start's pre-solve
         return NLP(w=w, p=p_nlp, p_names=tuple(params[i].name for i in fixed),
                    p_default=np.array([params[i].value for i in fixed], dtype=float), f=f, g=ca.vertcat(*g) if g else ca.MX(0, 1), lbw=lb, ubw=ub,
                    lbg=np.concatenate(lbg) if lbg else np.zeros(0), ubg=np.concatenate(ubg) if ubg else np.zeros(0),
                    layout=layout, g_labels=tuple(labels), g_blocks=blocks, time=times, objective_terms=obj_terms,
                    bounds_of=None if pb.start is None else functools.partial(
-                       _held_bounds, pb.start, layout, lb, ub, params, fixed, design),
+                       _held_bounds, pb.start, layout, lb, ub, nominal, fixed),
                    bounds_jacobian=None if pb.start is None else functools.partial(
-                       _held_bounds_jacobian, pb.start, layout, params, fixed, design),
+                       _held_bounds_jacobian, pb.start, layout, nominal, fixed),
                    goal_names=tuple(n for n, _ in terms), build_time_s=time.perf_counter() - t_start,
                    scheme=sch.name, n_intervals=N, quadrature=self.quadrature_weights(),
                    fractions=self.grid_fractions(), grid_calls=tuple(grid_calls), threads=self.n_threads,
                    grid=ca.Function("grid", [w, p_nlp], [X, Z, U, P], ["w", "p"], ["X", "Z", "U", "P"]))
 
 
-def _model_parameters(params, fixed, design, p) -> np.ndarray:
-    """The model's parameter vector for NLP parameter values p (design variables at their guesses)."""
-    P = np.zeros(len(params))
-    for k, i in enumerate(fixed):
-        P[i] = p[k]
-    for i in design:
-        par = params[i]
-        P[i] = par.guess if par.guess is not None else 0.5 * (par.bounds[0] + par.bounds[1])
+def _model_parameters(nominal, fixed, p) -> np.ndarray:
+    """The model's parameter vector (`nominal`, :func:`~ocp.problem.problem.nominal_parameters`)
+    with its NLP parameters (indices `fixed`) at the values p; design variables stay at their guesses."""
+    P = np.array(nominal, dtype=float)
+    P[fixed] = np.asarray(p, dtype=float)
     return P
 
 
@@ -279,19 +277,19 @@ def _held_rows(layout) -> list[tuple[int, str]]:
     return rows
 
 
-def _held_bounds(held, layout, lb, ub, params, fixed, design, p):
+def _held_bounds(held, layout, lb, ub, nominal, fixed, p):
     """(lbw, ubw) with the first grid point's states (and, with controls of its own, controls)
     at the held start for NLP parameter values ``p``."""
-    point = held.solve(_model_parameters(params, fixed, design, p))
+    point = held.solve(_model_parameters(nominal, fixed, p))
     lb, ub = lb.copy(), ub.copy()
     for k, name in _held_rows(layout):
         lb[k] = ub[k] = point.values[name] / layout.scale[k]
     return lb, ub
 
 
-def _held_bounds_jacobian(held, layout, params, fixed, design, p):
+def _held_bounds_jacobian(held, layout, nominal, fixed, p):
     """(indices in w, d(scaled bound)/dp) of the variables the held start fixes."""
-    J = held.jacobian(_model_parameters(params, fixed, design, p))[:, fixed]
+    J = held.jacobian(_model_parameters(nominal, fixed, p))[:, fixed]
     rows = _held_rows(layout)
     index = {n: i for i, n in enumerate(held.names)}
     idx = np.array([k for k, _ in rows], dtype=int)
