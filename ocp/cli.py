@@ -11,7 +11,10 @@
 - ``sinew show RUN_DIR``: print a run's summary and regenerate its figures.
 
 Exit codes: 0 success, 1 solver failure (results still written, marked failed), 2 bad input
-(one message naming the file and key; no traceback; earlier results untouched).
+(one message naming the file and key; no traceback; earlier results untouched), 128 + the
+signal number after SIGINT (130) or SIGTERM (143): a solve stopped inside Ipopt's iterations is
+written as a failed run marked ``interrupted``; stopped anywhere else, nothing is written
+(:mod:`ocp.interrupt`).
 """
 from __future__ import annotations
 
@@ -19,8 +22,8 @@ import argparse
 import json
 import sys
 
-from . import __version__
-from .errors import InputError
+from . import __version__, interrupt
+from .errors import InputError, suggest
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -40,6 +43,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="override a problem key, e.g. mesh.intervals=20 (value parsed as YAML)")
     so.add_argument("--guess", help="a previous run directory (primal+dual warm start when the NLP matches) "
                                     "or a .sto/.mot table")
+    so.add_argument("--allow-failed-guess", action="store_true",
+                    help="accept a failed (sealed) run as --guess: start from its last iterate")
     so.add_argument("--quiet", action="store_true", help="no per-iteration progress lines")
     ch = sub.add_parser("check", help="validate a problem and build its NLP without solving")
     ch.add_argument("problem")
@@ -73,13 +78,15 @@ def _parser() -> argparse.ArgumentParser:
 def _overrides(items: list[str]) -> dict:
     import yaml
 
+    from .yamlio import parse_value
+
     out = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise InputError(f"--set {item}", "expected KEY.PATH=VALUE, e.g. mesh.intervals=20")
         try:
-            out[key] = yaml.safe_load(value)
+            out[key] = parse_value(value)
         except yaml.YAMLError as exc:
             raise InputError(f"--set {item}", f"value is not valid YAML: {exc}") from None
     return out
@@ -197,8 +204,21 @@ def _components_text(model) -> str:
     return "\n".join(lines)
 
 
-def _guess(run, path: str):
-    """(guess trajectory, warm-start solution or None) from a run directory or a table."""
+def _refuse_failed(stored, folder, allow: bool) -> None:
+    """A failed run's solution is sealed: an input error unless ``--allow-failed-guess``."""
+    if stored.success or allow:
+        return
+    import json
+
+    info = folder / "summary.json"
+    status = json.loads(info.read_text()).get("ipopt_status", "unknown") if info.is_file() else "unknown"
+    raise InputError(f"--guess {folder}", f"that run failed ({status}); its solution is sealed: pass "
+                                          "--allow-failed-guess to start from its last iterate anyway")
+
+
+def _guess(run, path: str, allow: bool = False):
+    """(guess trajectory, warm-start solution or None) from a run directory or a table; a
+    failed run only with `allow` (``--allow-failed-guess``)."""
     from dataclasses import fields
     from pathlib import Path
 
@@ -210,6 +230,7 @@ def _guess(run, path: str):
         if not (p / "solution.npz").is_file():
             raise InputError(str(p), "not a run directory: no solution.npz")
         stored = read_run_solution(p)
+        _refuse_failed(stored, p, allow)
         traj = Trajectory(*(getattr(stored, f.name) for f in fields(Trajectory)))
         return traj, (stored if fits(run.nlp, stored) else None)
     if p.suffix.lower() in (".sto", ".mot"):
@@ -223,7 +244,7 @@ def _table_guess(run, path):
     return from_table(run.problem, run.nlp, path)
 
 
-def _phased_warm(run, path: str):
+def _phased_warm(run, path: str, allow: bool = False):
     """The composite solver vectors of an earlier run of the same multi-phase problem."""
     from pathlib import Path
 
@@ -235,6 +256,7 @@ def _phased_warm(run, path: str):
         raise InputError(f"--guess {path}", "a multi-phase problem takes --guess only from a run directory of the "
                                             "same problem (no solution.npz here)")
     stored = read_run_solution(Path(path))
+    _refuse_failed(stored, Path(path), allow)
     if not fits(run.nlp, stored):
         raise InputError(f"--guess {path}", f"that run's NLP ({stored.w.size} variables, {stored.lam_g.size} "
                                             f"constraints) is not this problem's ({run.nlp.n_variables}, "
@@ -248,7 +270,7 @@ def _solve_phased(args, spec, tmp):
     from .run import Run
 
     run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
-    warm = _phased_warm(run, args.guess) if args.guess else None
+    warm = _phased_warm(run, args.guess, args.allow_failed_guess) if args.guess else None
     print(f"solving {spec.name}: {run.summary_text()}", flush=True)
     return run, run.solve(warm=warm), {}
 
@@ -278,7 +300,7 @@ def _solve_continued(args, spec, tmp):
     if spec.guess.get("starts"):
         print(f"--guess given: guess.starts {list(spec.guess['starts'])} skipped", flush=True)
     run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
-    guess, warm = _guess(run, args.guess)
+    guess, warm = _guess(run, args.guess, args.allow_failed_guess)
     announce(run)
     return run, run.solve(guess=guess, warm=warm), {}
 
@@ -415,7 +437,7 @@ def _solve(args):
     tmp, final = new_run_dir(args.out, spec.name)
     try:
         run, sol, report = (_solve_phased if phased else _solve_continued)(args, spec, tmp)
-        info = {**summary(run, sol, time.perf_counter() - t0), **report}
+        info = {**summary(run, sol, time.perf_counter() - t0), **report, **_interrupted()}
         for entry in report.get("starts", []):
             print(f"  start '{entry['start']}': {entry['status']} after {entry['iterations']} iterations, objective "
                   f"{entry['objective']:.6g}{' (chosen)' if entry['chosen'] else ''}")
@@ -442,7 +464,18 @@ def _report(sol, info: dict, out, times: str) -> int:
             print(f"  {v['violation']:.3e} outside [{v['lower']:.6g}, {v['upper']:.6g}] "
                   f"(value {v['value']:.6g}): {v['label']}")
     print(f"results: {out}")
+    if info.get("interrupted"):
+        print(f"stopped by {info['interrupted']}: the last iterate is written as a failed run")
+        return 128 + interrupt.received()
     return 0 if sol.success else 1
+
+
+def _interrupted() -> dict:
+    """summary.json's ``interrupted`` (the signal's name) when a signal stopped the solve."""
+    import signal
+
+    n = interrupt.received()
+    return {} if n is None else {"interrupted": signal.Signals(n).name}
 
 
 def _cmd_show(args) -> int:
@@ -507,15 +540,43 @@ def _cmd_model(args) -> int:
     return 0
 
 
+def _problem_file(path: str) -> str:
+    """A problem or study file argument: the file as given, else the shipped example problem of
+    that relative name (``problems/jump/squat_jump_2d.yaml`` or ``jump/squat_jump_2d``, from any
+    working directory; :mod:`ocp.shipped`), else an input error listing the shipped ones."""
+    from pathlib import Path
+
+    from .shipped import shipped_problem, shipped_problems
+
+    if Path(path).exists():
+        return path
+    found = shipped_problem(path)
+    if found is not None:
+        print(f"sinew: no file {path} here; using the shipped problem {found}", file=sys.stderr)
+        return str(found)
+    raise InputError(path, "file not found" + suggest(Path(path).as_posix().removeprefix("problems/"),
+                                                      shipped_problems(), "shipped problems"))
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    try:
-        return {"model": _cmd_model, "solve": _cmd_solve, "check": _cmd_check, "show": _cmd_show,
-                "static": _cmd_static, "compare": _cmd_compare,
-                "sweep": _cmd_sweep}[args.command](args)
-    except InputError as exc:
-        print(f"sinew: error: {exc}", file=sys.stderr)
-        return 2
+    with interrupt.handling():
+        try:
+            for attr in ("problem", "study"):
+                if isinstance(getattr(args, attr, None), str):
+                    setattr(args, attr, _problem_file(getattr(args, attr)))
+            return {"model": _cmd_model, "solve": _cmd_solve, "check": _cmd_check, "show": _cmd_show,
+                    "static": _cmd_static, "compare": _cmd_compare,
+                    "sweep": _cmd_sweep}[args.command](args)
+        except InputError as exc:
+            print(f"sinew: error: {exc}", file=sys.stderr)
+            return 2
+        except BaseException as exc:
+            if interrupt.received() is None:
+                raise
+            name = exc.args[0] if isinstance(exc, interrupt.Interrupted) else str(interrupt.received())
+            print(f"sinew: interrupted ({name}); nothing was written for this run", file=sys.stderr)
+            return 128 + interrupt.received()
 
 
 if __name__ == "__main__":

@@ -30,7 +30,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .compiler import COMPILE_FLAGS, c_compiler, cache_dir, compile_library
+from .compiler import COMPILE_FLAGS, c_compiler, cache_dir, compile_library, intact, load_cached
 from .nlp import NLP
 
 
@@ -58,7 +58,7 @@ def compiled_functions(functions: list[ca.Function]) -> list[ca.Function]:
         key = hashlib.sha256(f"{ca.__version__} {' '.join(COMPILE_FLAGS)}".encode())
         key.update(fn.serialize().encode())
         libs.append(where / f"point_{fn.name()}_{key.hexdigest()[:24]}.so")
-    todo = [(fn, lib) for fn, lib in zip(functions, libs) if not lib.exists()]
+    todo = [(fn, lib) for fn, lib in zip(functions, libs) if not intact(lib)]
     if todo:
         c_compiler()  # an input error before any code is generated
         where.mkdir(parents=True, exist_ok=True)
@@ -72,7 +72,8 @@ def compiled_functions(functions: list[ca.Function]) -> list[ca.Function]:
 
             with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
                 list(pool.map(build, range(len(todo))))
-    return [ca.external(fn.name(), str(lib)) for fn, lib in zip(functions, libs)]
+    return [load_cached(lib, lambda path, fn=fn: ca.external(fn.name(), str(path)),
+                        lambda fn=fn: compiled_functions([fn])) for fn, lib in zip(functions, libs)]
 
 
 def _blockdiag(M: ca.MX, n_cols: int) -> ca.MX:

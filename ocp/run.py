@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import interrupt
 from .nlp import NLP
 from .phased import Phase, compose, join
 from .problem.phases import PhasedSpec
@@ -167,7 +168,7 @@ def solve_continued(spec: ProblemSpec, log_dir: str | Path | None = None, output
         log = str(Path(log_dir) / f"ipopt_{n}_intervals.log") if log_dir is not None else None
         run, sol = solve(coarse, log, guess)
         stages.append(stage_summary(run, sol))
-        if not sol.success:
+        if not sol.success:  # also a stop on SIGINT/SIGTERM (ocp.interrupt)
             return run, sol, {**report, "continuation": stages}
         guess = sol
     run, sol = solve(spec, output_file, guess)
@@ -202,7 +203,8 @@ def solve_starts(run: Run, starts: dict[str, dict], on_start: Callable[[int, int
     For a problem with local optima (the jumps, docs/jump.md) this is a multi-start: each start
     is reported, in summary.json ``starts``, with its :func:`stage_summary` and ``chosen`` on
     the answer. With an Ipopt log file, each start's log is kept as ``<log>_start_<k>.log``
-    (k = 0 for the own guess) and the log file holds the chosen start's."""
+    (k = 0 for the own guess) and the log file holds the chosen start's. A SIGINT or SIGTERM
+    (:mod:`ocp.interrupt`) ends the starts: the stopped one's last iterate is the answer."""
     named = {OWN_GUESS: None, **starts}
     log = run.solver.settings.output_file
     sols, entries = [], []
@@ -218,8 +220,12 @@ def solve_starts(run: Run, starts: dict[str, dict], on_start: Callable[[int, int
             entry["ipopt_log"] = kept.name
         sols.append(sol)
         entries.append(entry)
+        if interrupt.stop_requested():  # SIGINT/SIGTERM: no further starts
+            break
     ok = [k for k, s in enumerate(sols) if s.success]
     best = min(ok, key=lambda k: sols[k].objective) if ok else 0
+    if interrupt.stop_requested():  # the stopped start's last iterate is the (failed) answer
+        best = len(sols) - 1
     for k, entry in enumerate(entries):
         entry["chosen"] = k == best
     if log and "ipopt_log" in entries[best]:
@@ -257,7 +263,8 @@ def _phase_facts(phase: Phase, sol: Solution) -> dict:
     out = {"n_intervals": phase.nlp.n_intervals, "scheme": phase.nlp.scheme, "final_time": float(sol.time[-1]),
            "metrics": _metrics(phase, sol)}
     if phase.problem.start is not None:  # the held pose and its activations: the solution's first point
-        out["held_start"] = {n: float(sol.get(n)[0]) for n in sol.state_names
+        held = sol.unseal() if sol.sealed else sol  # fixed by the pre-solve, so valid in a failed solve too
+        out["held_start"] = {n: float(held.get(n)[0]) for n in held.state_names
                              if n.startswith("/q/") or n.endswith("/activation")}
     return out
 

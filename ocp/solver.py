@@ -20,7 +20,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .compiler import COMPILE_FLAGS, c_compiler, cache_dir, compile_library
+from . import interrupt
+from .compiler import COMPILE_FLAGS, c_compiler, cache_dir, compile_library, intact, load_cached
 from .nlp import NLP
 from .problem.spec import SolverSpec
 
@@ -114,6 +115,7 @@ class Solver:
             settings = replace(settings, derivatives="per_point" if nlp.grid_calls else "whole")
         self.settings = settings
         self.progress = ProgressPrinter(nlp) if progress else None
+        self._stop_check = None if progress else StopCheck(nlp)
         self._solvers: dict[tuple, ca.Function] = {}
         #: s spent constructing Ipopt solvers (CasADi derivatives, expansion or compilation)
         self.init_time_s = 0.0
@@ -131,13 +133,14 @@ class Solver:
         if key not in self._solvers:
             t = time.perf_counter()
             opts = {"ipopt": self.settings.ipopt_options(warm, mu_init), "print_time": False, "error_on_fail": False}
-            if self.progress is not None:
-                opts["iteration_callback"] = self.progress
+            opts["iteration_callback"] = self.progress if self.progress is not None else self._stop_check
             if self.settings.derivatives == "per_point":  # compiled per point with `compile`
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(),
                                                {**opts, **self._per_point_derivatives, "expand": False})
             elif self.settings.compile:
-                self._solvers[key] = ca.nlpsol("solver", "ipopt", str(compiled_nlp(self.nlp, self.settings)), opts)
+                self._solvers[key] = load_cached(compiled_nlp(self.nlp, self.settings),
+                                                 lambda lib: ca.nlpsol("solver", "ipopt", str(lib), opts),
+                                                 lambda: compiled_nlp(self.nlp, self.settings))
             else:
                 self._solvers[key] = ca.nlpsol("solver", "ipopt", self.nlp.problem(), {**opts, "expand": self.settings.expand})
             self.init_time_s += time.perf_counter() - t
@@ -160,7 +163,8 @@ class Solver:
             self.progress.reset()
             self.progress.p_value, self.progress.bounds = args["p"], (lbw, ubw)
         t = time.perf_counter()
-        sol = solver(**args)
+        with interrupt.in_solver():
+            sol = solver(**args)
         elapsed = time.perf_counter() - t
         stats = solver.stats()
         return SolverResult(
@@ -182,7 +186,7 @@ def compiled_nlp(nlp: NLP, settings: SolverSpec) -> Path:
     key.update(ca.Function("nlp", [nlp.w, nlp.p], [nlp.f, nlp.g]).serialize().encode())
     where = cache_dir()
     lib = where / f"nlp_{key.hexdigest()[:24]}.so"
-    if lib.exists():
+    if intact(lib):
         return lib
     c_compiler()  # an input error before any code is generated
     where.mkdir(parents=True, exist_ok=True)
@@ -198,28 +202,14 @@ def compiled_nlp(nlp: NLP, settings: SolverSpec) -> Path:
     return lib
 
 
-class ProgressPrinter(ca.Callback):
-    """Ipopt iteration callback printing one line per iteration: iteration, objective, primal
-    infeasibility (max bound/constraint violation of the scaled NLP), dual infeasibility
-    (max |∇_w L|, the Lagrangian gradient with Ipopt's current multipliers), elapsed time."""
+class _IterationCallback(ca.Callback):
+    """Ipopt's iteration callback: gets the iterate (x, f, g, lam_x, lam_g) and returns 1 to stop
+    Ipopt (a handled SIGINT or SIGTERM, :mod:`ocp.interrupt`), else 0."""
 
-    def __init__(self, nlp: NLP, stream=None):
+    def __init__(self, nlp: NLP, name: str):
         ca.Callback.__init__(self)
-        import sys
-
-        self.nlp, self.stream = nlp, stream or sys.stdout
         self.n_w, self.n_g = nlp.n_variables, nlp.n_constraints
-        lam_g = ca.MX.sym("lam_g", self.n_g)
-        lag = nlp.f + ca.dot(lam_g, nlp.g)
-        self._grad = ca.Function("grad_lagrangian", [nlp.w, nlp.p, lam_g], [ca.gradient(lag, nlp.w)]).expand()
-        self.p_value = nlp.p_default
-        self.bounds = (nlp.lbw, nlp.ubw)  # (lbw, ubw) at p_value: set with it per solve
-        self.iteration = 0
-        self.start = time.perf_counter()
-        self.construct("progress", {})
-
-    def reset(self) -> None:
-        self.iteration, self.start = 0, time.perf_counter()
+        self.construct(name, {})
 
     def get_n_in(self):
         return ca.nlpsol_n_out()
@@ -244,6 +234,38 @@ class ProgressPrinter(ca.Callback):
         return ca.Sparsity(0, 0)
 
     def eval(self, arg):
+        return [1 if interrupt.stop_requested() else 0]
+
+
+class StopCheck(_IterationCallback):
+    """The iteration callback of a solve without progress lines: only the stop request."""
+
+    def __init__(self, nlp: NLP):
+        super().__init__(nlp, "stop_check")
+
+
+class ProgressPrinter(_IterationCallback):
+    """Ipopt iteration callback printing one line per iteration: iteration, objective, primal
+    infeasibility (max bound/constraint violation of the scaled NLP), dual infeasibility
+    (max |∇_w L|, the Lagrangian gradient with Ipopt's current multipliers), elapsed time."""
+
+    def __init__(self, nlp: NLP, stream=None):
+        import sys
+
+        super().__init__(nlp, "progress")
+        self.nlp, self.stream = nlp, stream or sys.stdout
+        lam_g = ca.MX.sym("lam_g", self.n_g)
+        lag = nlp.f + ca.dot(lam_g, nlp.g)
+        self._grad = ca.Function("grad_lagrangian", [nlp.w, nlp.p, lam_g], [ca.gradient(lag, nlp.w)]).expand()
+        self.p_value = nlp.p_default
+        self.bounds = (nlp.lbw, nlp.ubw)  # (lbw, ubw) at p_value: set with it per solve
+        self.iteration = 0
+        self.start = time.perf_counter()
+
+    def reset(self) -> None:
+        self.iteration, self.start = 0, time.perf_counter()
+
+    def eval(self, arg):
         x, f, g, lam_x, lam_g = (np.array(arg[i]).ravel() for i in range(5))
         p = self.p_value
         nlp = self.nlp
@@ -256,4 +278,4 @@ class ProgressPrinter(ca.Callback):
         print(f"{self.iteration:5d} {float(f[0]):14.7e} {inf_pr:9.2e} {inf_du:9.2e} "
               f"{time.perf_counter() - self.start:8.2f}", file=self.stream, flush=True)
         self.iteration += 1
-        return [0]
+        return [1 if interrupt.stop_requested() else 0]

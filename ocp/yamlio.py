@@ -7,6 +7,7 @@ key path and saying what was expected; unknown keys get the nearest valid key su
 from __future__ import annotations
 
 import re
+from collections import deque
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -45,20 +46,120 @@ _UniqueKeyLoader.add_implicit_resolver(
     list("-+0123456789."))
 
 
+#: limits on what a model or problem YAML file may hold: its size in bytes, its nesting depth,
+#: and its number of values with every alias expanded (a "billion laughs" file is small but
+#: expands to more values than memory holds once any code walks it)
+MAX_YAML_BYTES = 64 * 2**20
+MAX_YAML_DEPTH = 100
+MAX_YAML_VALUES = 1_000_000
+
+
 def read_yaml(path: str | Path) -> Any:
-    """Parse a YAML file; syntax errors and duplicate keys become InputError with the line."""
+    """Parse a YAML file; syntax errors, duplicate keys, non-UTF-8 text and files beyond the
+    limits above become InputError with the file (and line)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(str(path), "file not found" if not path.exists() else "not a file")
+    if path.stat().st_size > MAX_YAML_BYTES:
+        raise InputError(str(path), f"file of {path.stat().st_size / 2**20:.0f} MiB; a model or problem YAML "
+                                    f"file may hold at most {MAX_YAML_BYTES // 2**20} MiB")
     try:
         with path.open(encoding="utf-8") as fh:
-            return yaml.load(fh, Loader=_UniqueKeyLoader)  # noqa: S506 - SafeLoader subclass
+            loader = _UniqueKeyLoader(fh)  # noqa: S506 - SafeLoader subclass
+            try:
+                node = _nesting_depth_first(loader)
+                _check_expanded_size(node, path)
+                return None if node is None else loader.construct_document(node)
+            finally:
+                loader.dispose()
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
         raise InputError(where, f"YAML syntax error: {exc.problem or exc.context}") from None
     except yaml.YAMLError as exc:
         raise InputError(str(path), f"YAML error: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(str(path), f"not UTF-8 text (byte {exc.start}): YAML files are read as UTF-8") from None
+
+
+def parse_value(text: str) -> Any:
+    """A value typed on the command line (``--set key=value``), read as YAML files are (1e6 is a
+    number, duplicate keys are errors)."""
+    return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - SafeLoader subclass
+
+
+def _nesting_depth_first(loader: yaml.SafeLoader):
+    """The document's node graph, refused beyond :data:`MAX_YAML_DEPTH` levels before PyYAML's
+    recursive composer reaches Python's recursion limit: the parser's events are counted first."""
+    depth, events = 0, []
+    while not loader.check_event(yaml.StreamEndEvent):
+        event = loader.peek_event()
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > MAX_YAML_DEPTH:
+                m = event.start_mark
+                raise InputError(f"{loader.name}:{m.line + 1}:{m.column + 1}",
+                                 f"nested more than {MAX_YAML_DEPTH} levels deep")
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
+        events.append(loader.get_event())
+    events.append(loader.get_event())
+    replay = _EventReplay(events)
+    node = replay.get_single_node()
+    replay.dispose()
+    return node
+
+
+class _EventReplay(yaml.composer.Composer, yaml.resolver.Resolver):
+    """PyYAML's composer over a list of already parsed events."""
+
+    def __init__(self, events: list):
+        self._events = deque(events)
+        yaml.composer.Composer.__init__(self)
+        yaml.resolver.Resolver.__init__(self)
+        self.yaml_implicit_resolvers = _UniqueKeyLoader.yaml_implicit_resolvers
+
+    def check_event(self, *choices):
+        return bool(self._events) and (not choices or isinstance(self._events[0], choices))
+
+    def peek_event(self):
+        return self._events[0]
+
+    def get_event(self):
+        return self._events.popleft()
+
+    def dispose(self):
+        self._events = deque()
+
+
+def _check_expanded_size(node, path: Path) -> None:
+    """Refuse a node graph with more than :data:`MAX_YAML_VALUES` values once aliases are
+    expanded (each alias counts its anchor's whole size), or with an alias inside itself."""
+    if node is None:
+        return
+    size: dict[int, int] = {}
+    stack = [(node, False)]
+    open_: set[int] = set()
+    while stack:
+        n, done = stack.pop()
+        if id(n) in size:
+            continue
+        children = ([c for kv in n.value for c in kv] if isinstance(n, yaml.MappingNode)
+                    else list(n.value) if isinstance(n, yaml.SequenceNode) else [])
+        if done:
+            open_.discard(id(n))
+            size[id(n)] = 1 + sum(size[id(c)] for c in children)
+            if size[id(n)] > MAX_YAML_VALUES:
+                m = n.start_mark
+                raise InputError(f"{path}:{m.line + 1}:{m.column + 1}",
+                                 f"expands to more than {MAX_YAML_VALUES} values (aliases of aliases?)")
+            continue
+        if id(n) in open_:
+            m = n.start_mark
+            raise InputError(f"{path}:{m.line + 1}:{m.column + 1}", "an alias refers to a value that contains it")
+        open_.add(id(n))
+        stack.append((n, True))
+        stack.extend((c, False) for c in children if id(c) not in size)
 
 
 def beside(file: str | Path, value: str | Path) -> Path:
@@ -129,7 +230,7 @@ def join_key(key: str, sub: Any) -> str:
 
 def describe(value: Any) -> str:
     if isinstance(value, str):
-        return f"the string {value!r}"
+        return f"the string {value!r}" if len(value) <= 80 else f"the string {value[:60]!r}... ({len(value)} characters)"
     if value is None:
         return "nothing (null)"
     return f"{type(value).__name__} {value!r}" if not isinstance(value, (dict, list)) else type(value).__name__

@@ -12,8 +12,10 @@ import hashlib
 import json
 import os
 import shutil
+import socket
 import subprocess
 import tempfile
+import time
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -41,15 +43,55 @@ def git_commit(folder: Path) -> str | None:
         return None
 
 
+#: the file in a partial run folder naming the process writing it ("<pid> <host>")
+OWNER_FILE = ".owner"
+#: a partial folder without an owner file (a writer killed between creating it and writing
+#: the file) counts as abandoned after this long (s)
+UNOWNED_AGE_S = 3600.0
+
+
 def new_run_dir(root: str | Path, problem: str) -> tuple[Path, Path]:
-    """(temporary folder to write into, final folder name) under root/problem/."""
+    """(temporary folder to write into, final folder name) under root/problem/. The temporary
+    folder is hidden (``.tmp-*``, never read as a run) and names its owner; partial folders of
+    dead owners (runs killed by SIGKILL) are removed first."""
     base = Path(root) / problem
     base.mkdir(parents=True, exist_ok=True)
+    remove_stale_partials(base)
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     digest = hashlib.sha1(f"{stamp}{os.getpid()}{np.random.random()}".encode()).hexdigest()[:7]
     final = base / f"{stamp}-{digest}"
     tmp = Path(tempfile.mkdtemp(prefix=".tmp-", dir=base))
+    (tmp / OWNER_FILE).write_text(f"{os.getpid()} {socket.gethostname()}")
     return tmp, final
+
+
+def remove_stale_partials(base: Path) -> list[Path]:
+    """Remove the partial run folders (``.tmp-*``) under `base` whose writing process is dead:
+    on this host and no longer running, or unowned for :data:`UNOWNED_AGE_S`. Returns them."""
+    removed, host = [], socket.gethostname()
+    for tmp in base.glob(".tmp-*"):
+        try:
+            pid, _, owner_host = (tmp / OWNER_FILE).read_text().partition(" ")
+            stale = owner_host == host and not _alive(int(pid))
+        except (OSError, ValueError):
+            try:
+                stale = time.time() - tmp.stat().st_mtime > UNOWNED_AGE_S
+            except OSError:  # removed meanwhile
+                continue
+        if stale:
+            shutil.rmtree(tmp, ignore_errors=True)
+            removed.append(tmp)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
 
 
 def opensim_state_names(model_spec) -> dict[str, str]:
@@ -125,6 +167,9 @@ def fits(nlp, sol) -> bool:
 
 
 def move_into_place(tmp: Path, final: Path) -> Path:
+    """Rename the filled temporary folder to its run name (atomic on one filesystem), dropping
+    its owner file; never over an earlier run."""
+    (tmp / OWNER_FILE).unlink(missing_ok=True)
     if final.exists():  # never overwrite an earlier run
         final = final.with_name(final.name + "-" + hashlib.sha1(str(tmp).encode()).hexdigest()[:4])
     os.rename(tmp, final)

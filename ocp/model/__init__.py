@@ -10,9 +10,12 @@ __all__ = ["ModelSpec", "load_model", "resolve_model_path", "model_search_dirs"]
 
 
 def model_search_dirs() -> list[Path]:
-    """Folders searched for short model names: ./models, then the source checkout's models/."""
-    dirs = [Path.cwd() / "models", Path(__file__).resolve().parents[2] / "models"]
-    return list(dict.fromkeys(d for d in dirs if d.is_dir()))
+    """Folders searched for short model names: ./models, then the shipped models (installed with
+    the package, or the source checkout's models/; :mod:`ocp.shipped`)."""
+    from ..shipped import shipped_dir
+
+    dirs = [Path.cwd() / "models", shipped_dir("models")]
+    return list(dict.fromkeys(d.resolve() for d in dirs if d is not None and d.is_dir()))
 
 
 def resolve_model_path(name: str | Path) -> Path:

@@ -18,6 +18,38 @@ from ..problem.problem import nominal_parameters
 from .schemes import Scheme
 
 
+#: memory an NLP takes to build and solve, per variable (bytes): peak RSS of the 2D squat jump
+#: (18 muscles, Hermite–Simpson) grew by 10 kB per variable from 30 to 120 intervals (5 Ipopt
+#: iterations; 0.25 GB at 30); with a margin for models with denser Jacobians
+BYTES_PER_VARIABLE = 16 * 1024
+
+
+def available_memory() -> int:
+    """Bytes of memory available to a new allocation (psutil where installed, else the free
+    physical pages)."""
+    try:
+        import psutil
+
+        return int(psutil.virtual_memory().available)
+    except ImportError:
+        import os
+
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+
+
+def check_memory(n_variables: int, n_intervals: int, where: str) -> None:
+    """An input error, before anything is allocated, when an NLP of `n_variables` would need
+    more memory (:data:`BYTES_PER_VARIABLE` each) than the machine has available."""
+    from ..errors import InputError
+
+    need, have = n_variables * BYTES_PER_VARIABLE, available_memory()
+    if need > have:
+        raise InputError(where, f"{n_intervals} mesh intervals make an NLP of {n_variables:,} variables, which "
+                                f"would need about {need / 2**30:,.1f} GiB of memory to build and solve "
+                                f"({BYTES_PER_VARIABLE // 1024} kB per variable); {have / 2**30:.1f} GiB are "
+                                f"available: use fewer intervals")
+
+
 def mesh_boundaries(n_intervals: int, density=()) -> np.ndarray:
     """Normalized mesh-interval boundaries (n_intervals + 1, from 0 to 1). Uniform without
     `density`; else ``density`` is ((start fraction, weight), ...), a piecewise-constant density
@@ -82,6 +114,7 @@ class Transcription:
         design = [i for i, par in enumerate(params) if par.optimized]
         fixed = [i for i, par in enumerate(params) if not par.optimized]
         n_w = nx * npts + (nu + nz) * nup + (1 if free_tf else 0) + len(design)
+        check_memory(n_w, self.n_intervals, f"{spec.file}: mesh.intervals")
         infos = pb.infos
 
         def column(names, attr):

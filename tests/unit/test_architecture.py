@@ -16,7 +16,8 @@ PACKAGE = Path(__file__).resolve().parents[2] / "ocp"
 #: layers, lowest first: (name, module prefixes). A module belongs to the layer of its longest
 #: matching prefix.
 LAYERS = [
-    ("base", ("ocp", "ocp._pincas", "ocp.errors", "ocp.yamlio", "ocp.io.sto", "ocp.compiler", "ocp.problem.keys")),
+    ("base", ("ocp", "ocp._pincas", "ocp.errors", "ocp.yamlio", "ocp.io.sto", "ocp.compiler", "ocp.problem.keys",
+              "ocp.interrupt", "ocp.shipped")),
     ("model", ("ocp.model",)),
     ("goals", ("ocp.problem.goals",)),
     ("spec", ("ocp.problem.spec", "ocp.problem.phases")),

@@ -1,0 +1,67 @@
+"""Stopping ``sinew`` cleanly on SIGINT (Ctrl-C) and SIGTERM.
+
+Inside Ipopt's iterations a signal only asks Ipopt to stop: the solver's iteration callback
+(:func:`stop_requested`) ends the solve at the next iteration (status ``User_Requested_Stop``),
+and the command writes the last iterate as a *failed* run, marked ``interrupted`` in
+summary.json. Anywhere else (building the NLP, compiling, writing results), and at a second
+signal, :class:`Interrupted` is raised at once, the partial run folder is removed, and nothing
+is written. Either way the exit code is 128 + the signal number (130 for SIGINT, 143 for
+SIGTERM). SIGKILL cannot be caught: its partial folder is removed by the next run
+(:func:`ocp.io.results.remove_stale_partials`).
+"""
+from __future__ import annotations
+
+import signal
+from contextlib import contextmanager
+
+#: the signals sinew handles
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+_state: dict = {"signal": None, "in_solver": False}
+
+
+class Interrupted(KeyboardInterrupt):
+    """A signal arrived outside Ipopt's iterations (or a second one arrived)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _handler(signum, frame) -> None:
+    first = _state["signal"] is None
+    _state["signal"] = signum
+    if not (first and _state["in_solver"]):
+        raise Interrupted(signum)
+
+
+def stop_requested() -> bool:
+    """Whether a handled signal has arrived (the solver stops at its next iteration)."""
+    return _state["signal"] is not None
+
+
+def received() -> int | None:
+    """The number of the signal that arrived, if any."""
+    return _state["signal"]
+
+
+@contextmanager
+def handling():
+    """Handle SIGINT and SIGTERM as the module docstring says, for the duration of a command."""
+    previous = {s: signal.signal(s, _handler) for s in SIGNALS}
+    _state.update(signal=None, in_solver=False)
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
+@contextmanager
+def in_solver():
+    """Mark Ipopt's iterations: a first signal inside only requests the stop."""
+    _state["in_solver"] = True
+    try:
+        yield
+    finally:
+        _state["in_solver"] = False
