@@ -575,7 +575,9 @@ def main(argv: list[str] | None = None) -> int:
             if interrupt.received() is None:
                 raise
             name = exc.args[0] if isinstance(exc, interrupt.Interrupted) else str(interrupt.received())
-            print(f"sinew: interrupted ({name}); nothing was written for this run", file=sys.stderr)
+            kept = ("the study's finished points are kept: continue with `sinew sweep --resume RUN_DIR`"
+                    if args.command == "sweep" else "nothing was written for this run")
+            print(f"sinew: interrupted ({name}); {kept}", file=sys.stderr)
             return 128 + interrupt.received()
 
 

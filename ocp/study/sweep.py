@@ -34,6 +34,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from .. import interrupt
 from .spec import Point, StudySpec
 
 #: this worker process's built problems: (study file, build key) -> (run, sensitivities or None)
@@ -194,6 +195,8 @@ def run_chain(study: StudySpec, chain: Sequence[int], run_dir: str,
             shutil.rmtree(stale, ignore_errors=True)
         t0 = time.perf_counter()
         run, sens, sol, warm, report, piece = solve_point(study, point, previous, log_dir)
+        if interrupt.stop_requested():  # SIGINT/SIGTERM in this process: the point stays unsolved (--resume)
+            raise interrupt.Interrupted(interrupt.received())
         entry, predictor = _sensitivity_entry(study, point, run, sens, sol)
         info = {**summary(run, sol, time.perf_counter() - t0), **report}
         info["study"] = {"point": k, "values": dict(zip([a.column for a in study.axes], point.values)),
