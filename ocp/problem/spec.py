@@ -245,6 +245,10 @@ class SolverSpec:
         return opts
 
 
+#: upper limits of integer solver settings: Ipopt's print levels end at 12; every thread of
+#: ``threads`` is an operating-system thread of CasADi's map (a machine has far fewer cores)
+LIMITS = {"print_level": 12, "threads": 256}
+
 #: the range of Ipopt's initial barrier parameter in primal-dual warm starts (see ipopt_options)
 WARM_MU_MIN, WARM_MU_MAX = 1e-9, 1e-3
 
@@ -729,6 +733,8 @@ def _solver(r: Reader, data: Any) -> SolverSpec:
         if k in d:
             if isinstance(d[k], bool) or not isinstance(d[k], int) or d[k] < 0:
                 r.fail(f"solver.{k}", f"expected a non-negative integer, got {describe(d[k])}")
+            if k in LIMITS and d[k] > LIMITS[k]:
+                r.fail(f"solver.{k}", f"expected at most {LIMITS[k]}, got {d[k]}")
             kw[k] = d[k]
     if "hessian" in d:
         if d["hessian"] not in ("exact", "limited_memory"):

@@ -252,6 +252,13 @@ def test_a_mesh_too_large_for_memory_is_refused_before_building():
     assert "GiB of memory" in out.stderr and "available" in out.stderr
 
 
+@pytest.mark.parametrize("setting, message", [("solver.threads=100000", "expected at most 256"),
+                                              ("solver.print_level=99", "expected at most 12")])
+def test_integer_solver_settings_have_upper_limits(setting, message):
+    out = sinew("check", PENDULUM, "--set", setting)
+    assert out.returncode == 2 and f"solver.{setting.split('.')[1].split('=')[0]}: {message}" in out.stderr
+
+
 def test_command_line_values_are_read_like_yaml_files():
     """--set solver.tolerance=1e-5 is a number, as in a YAML file (YAML 1.1 alone reads a string)."""
     out = sinew("check", PENDULUM, "--set", "solver.tolerance=1e-5")
