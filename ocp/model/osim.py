@@ -18,9 +18,11 @@ Safe parsing
 ------------
 ``.osim`` files are XML. If the optional package ``defusedxml`` is importable it parses the
 file (with DTDs, entities and external references forbidden). Otherwise the standard library
-parser is used after a guard that rejects any file containing ``<!DOCTYPE`` or ``<!ENTITY``
-(OpenSim never writes either), which rules out entity-expansion ("billion laughs") and external
-entity attacks; the standard library parser does not fetch external resources itself.
+parser is used after a guard that rejects any file with a document type declaration
+(``<!DOCTYPE``, where ``<!ENTITY`` declarations live; OpenSim never writes one), found by an
+expat pre-scan of the prolog in the file's own encoding (so a UTF-16 file cannot hide it), which
+rules out entity-expansion ("billion laughs") and external entity attacks; the standard library
+parser does not fetch external resources itself.
 
 OpenSim semantics (verified numerically against opensim 4.6 in tests/unit/test_osim.py)
 ------------------------------------------------------------------------------------------
@@ -91,7 +93,6 @@ OpenSim's ``CoordinateSet`` (match them by name). Contact spheres are named afte
 from __future__ import annotations
 
 import math
-import re
 import warnings
 from collections import Counter
 from pathlib import Path
@@ -187,13 +188,49 @@ def _parse(path: Path):
             raise _syntax_error(path, exc) from None
     import xml.etree.ElementTree as ET
 
-    if re.search(rb"<!\s*(DOCTYPE|ENTITY)", data, re.IGNORECASE):
+    try:
+        doctype = _has_doctype(data)
+    except (LookupError, ValueError) as exc:  # unknown or unsupported encoding in the XML declaration
+        raise InputError(str(path), f"cannot decode the XML: {exc}") from None
+    if doctype:
         raise InputError(str(path), "refusing to parse XML with a <!DOCTYPE> or <!ENTITY> declaration "
                                     "(OpenSim never writes them; they allow entity-expansion attacks)")
     try:
         return ET.fromstring(data)
     except ET.ParseError as exc:
         raise _syntax_error(path, exc) from None
+    except (LookupError, ValueError) as exc:  # unknown or unsupported encoding in the XML declaration
+        raise InputError(str(path), f"cannot decode the XML: {exc}") from None
+
+
+class _Prolog(Exception):
+    """Raised by the pre-scan of :func:`_has_doctype`: a document type declaration, or the root
+    element (the end of the prolog)."""
+
+
+def _has_doctype(data: bytes) -> bool:
+    """Whether the XML prolog of `data` holds a document type declaration (the only place entities
+    can be declared). expat reads the prolog in the file's own encoding (a byte search would miss
+    a UTF-16 ``<!DOCTYPE``) and stops at the root element; syntax errors are left to the parse."""
+    import xml.parsers.expat
+
+    def found(*_):
+        raise _Prolog(True)
+
+    def root(*_):
+        raise _Prolog(False)
+
+    parser = xml.parsers.expat.ParserCreate()
+    parser.StartDoctypeDeclHandler = found
+    parser.EntityDeclHandler = found
+    parser.StartElementHandler = root
+    try:
+        parser.Parse(data, True)
+    except _Prolog as answer:
+        return answer.args[0]
+    except xml.parsers.expat.ExpatError:
+        pass
+    return False
 
 
 def _syntax_error(path: Path, exc) -> InputError:
