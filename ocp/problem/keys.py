@@ -99,7 +99,7 @@ class Registry:
         if not isinstance(value, Mapping) or "type" not in value:
             r.fail(key, f"expected a mapping with a 'type' ({', '.join(self.types)})")
         t = value["type"]
-        if t not in self.types:
+        if not isinstance(t, str) or t not in self.types:
             near = difflib.get_close_matches(str(t), list(self.types), n=1)
             hint = f"did you mean '{near[0]}'? " if near else ""
             r.fail(f"{key}.type", f"unknown {self.what} type {t!r}; {hint}valid types: {', '.join(self.types)}")

@@ -659,6 +659,8 @@ def _variables(r: Reader, data: Any) -> tuple[VariableSpec, ...]:
     out = []
     for pattern, v in _named(r, data, "variables").items():
         key = f"variables.{pattern}"
+        if not isinstance(pattern, str):
+            r.fail(key, f"expected a variable name or regular expression, got {describe(pattern)}")
         try:
             re.compile(pattern)
         except re.error as exc:
