@@ -120,6 +120,14 @@ def _natural_quintic(t: np.ndarray, Y: np.ndarray):
     return make_interp_spline(t, Y, k=5, bc_type=(ends, ends))
 
 
+def _finite(values: np.ndarray, step: str, where: str) -> np.ndarray:
+    """`values`, unless `step` made some of them overflow (huge numbers in the table)."""
+    if not np.all(np.isfinite(values)):
+        raise InputError(where, f"{step} the coordinates overflowed to non-finite numbers: the table holds "
+                                "values too large for a coordinate (rad or m)")
+    return values
+
+
 def read_kinematics(path: str | Path, skeleton, *, lowpass_hz: float | None = None,
                     window: tuple[float, float] | None = None, where: str | None = None) -> Kinematics:
     """The prescribed kinematics of `skeleton` from a coordinate table (module docstring).
@@ -158,9 +166,9 @@ def read_kinematics(path: str | Path, skeleton, *, lowpass_hz: float | None = No
     if lowpass_hz is not None:
         padded = [_padded(t, Y[:, i], len(t) // 2) for i in range(Y.shape[1])]
         ts = padded[0][0]
-        Y = np.column_stack([lowpass(ts, y, lowpass_hz, where) for _, y in padded])
-    speeds = _natural_quintic(ts, Y)(ts, 1)
-    accelerations = _natural_quintic(ts, speeds)(ts, 1)
+        Y = _finite(np.column_stack([lowpass(ts, y, lowpass_hz, where) for _, y in padded]), "filtering", where)
+    speeds = _finite(_natural_quintic(ts, Y)(ts, 1), "differentiating", where)
+    accelerations = _finite(_natural_quintic(ts, speeds)(ts, 1), "differentiating", where)
     rows = np.searchsorted(ts, t[keep] - eps)  # the frames' rows in the (padded) table
     return Kinematics(t[keep], names, Y[rows], speeds[rows], accelerations[rows], str(path), lowpass_hz)
 
