@@ -292,6 +292,9 @@ def _points(r: Reader, data: Any, known: set[str]) -> tuple[PointSpec, ...]:
 
 def _contact(r: Reader, data: Any, known: set[str]):
     data = r.mapping(data, "contact", ("half_spaces", "spheres"))
+    for k in ("half_spaces", "spheres"):
+        if not isinstance(data.get(k) or {}, Mapping):
+            r.fail(f"contact.{k}", f"expected a mapping of name to settings, got {describe(data[k])}")
     half_spaces = []
     for name, h in (data.get("half_spaces") or {}).items():
         key = f"contact.half_spaces.{name}"
