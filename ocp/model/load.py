@@ -53,6 +53,35 @@ def validate_inertia(I: np.ndarray, where: str, mass: float) -> None:
                                 "I1 + I2 >= I3 (no rigid body has them)")
 
 
+def check_moved_mass(bodies, joints, where) -> None:
+    """Raise InputError (at ``where(body)``) when a joint with coordinates moves only massless
+    bodies: its coordinates would have a singular mass matrix. Massless bodies welded to others
+    (or carrying mass further down the tree) are fine. The joints form a tree (checked before)."""
+    mass = {b.name: b.mass for b in bodies}
+    children: dict[str, list[str]] = {}
+    for j in joints:
+        children.setdefault(j.parent, []).append(j.child)
+    carried: dict[str, float] = {}
+
+    def subtree(body: str) -> float:
+        if body not in carried:
+            stack, order = [body], []
+            while stack:  # iterative: deep chains do not hit the recursion limit
+                node = stack.pop()
+                order.append(node)
+                stack.extend(c for c in children.get(node, []) if c not in carried)
+            for node in reversed(order):
+                carried[node] = mass.get(node, 0.0) + sum(carried[c] for c in children.get(node, []))
+        return carried[body]
+
+    for j in joints:
+        if j.coordinates and subtree(j.child) <= 0:
+            raise InputError(where(j.child), f"body '{j.child}' has zero mass and carries no body with mass, but "
+                                             f"joint '{j.name}' moves it (coordinates "
+                                             f"{', '.join(c.name for c in j.coordinates)}): the mass matrix would be "
+                                             "singular; give it a positive mass, or weld it")
+
+
 def inertia_matrix(values: tuple[float, ...]) -> np.ndarray:
     """[Ixx, Iyy, Izz] or OpenSim's [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] → symmetric 3x3 (kg m²)."""
     ixx, iyy, izz, ixy, ixz, iyz = (*values, 0.0, 0.0, 0.0)[:6]
@@ -71,6 +100,7 @@ def load_model_yaml(path: str | Path) -> ModelSpec:
     bodies = _bodies(r, data["bodies"], path.parent)
     joints = _joints(r, data["joints"], {b.name for b in bodies})
     order = _tree_order(r, bodies, joints)
+    check_moved_mass(bodies, joints, lambda body: r.where(f"bodies.{body}.mass"))
     body_by_name = {b.name: b for b in bodies}
     joint_by_child = {j.child: j for j in joints}
     known = {GROUND, *body_by_name}

@@ -22,6 +22,7 @@ muscles:
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -41,6 +42,20 @@ PROPERTY_UNITS = {"max_isometric_force": "N", "optimal_fiber_length": "m", "tend
                   "default_activation": "(-)", "min_control": "(-)", "max_control": "(-)"}
 FLAGS = ("ignore_passive_fiber_force", "ignore_tendon_compliance")
 REQUIRED = ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length")
+#: the admissible values of each muscle property (also checked by the .osim import)
+MUSCLE_CHECKS = {"max_isometric_force": "pos", "optimal_fiber_length": "pos", "tendon_slack_length": "pos",
+                 "pennation_angle_at_optimal": "angle", "max_contraction_velocity": "pos",
+                 "tendon_strain_at_one_norm_force": "pos", "passive_fiber_strain_at_one_norm_force": "pos",
+                 "active_force_width_scale": "ge1", "fiber_damping": "nonneg", "activation_time_constant": "pos",
+                 "deactivation_time_constant": "pos", "activation_dynamics_smoothing": "pos",
+                 "default_activation": "pos"}
+CHECK_MESSAGES = {"pos": "a positive number", "nonneg": "a number >= 0", "ge1": "a number >= 1",
+                  "angle": "an angle in [0, pi/2) rad"}
+
+
+def value_ok(value: float, kind: str) -> bool:
+    """Whether a muscle property's value is admissible (`kind` from :data:`MUSCLE_CHECKS`)."""
+    return {"pos": value > 0, "nonneg": value >= 0, "ge1": value >= 1, "angle": 0 <= value < math.pi / 2}[kind]
 
 
 def read_wrap_objects(r: Reader, data: Any, bodies: set[str], offset) -> tuple[WrapSpec, ...]:
@@ -88,7 +103,13 @@ def read_muscles(r: Reader, data: Any, bodies: set[str], coordinates: list[str],
         props = {}
         for prop, unit in PROPERTY_UNITS.items():
             if prop in m:
-                props[prop] = r.number(m[prop], f"{key}.{prop}", unit, positive=prop in REQUIRED)
+                props[prop] = r.number(m[prop], f"{key}.{prop}", unit)
+                if prop in MUSCLE_CHECKS and not value_ok(props[prop], MUSCLE_CHECKS[prop]):
+                    r.fail(f"{key}.{prop}", f"expected {CHECK_MESSAGES[MUSCLE_CHECKS[prop]]} in {unit}, "
+                                            f"got {m[prop]}")
+        if props.get("min_control", 0.0) > props.get("max_control", 1.0):
+            r.fail(f"{key}.min_control", f"min_control {props.get('min_control', 0.0)} exceeds max_control "
+                                         f"{props.get('max_control', 1.0)}")
         for flag in FLAGS:
             if flag in m:
                 props[flag] = r.boolean(m[flag], f"{key}.{flag}")

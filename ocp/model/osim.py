@@ -108,7 +108,8 @@ from .functions import (
     find_osim_function,
     function_from_osim,
 )
-from .load import CONTACT_PARAMETERS, GROUND, check_unique_names, inertia_matrix
+from .load import CONTACT_PARAMETERS, GROUND, check_moved_mass, check_unique_names, inertia_matrix
+from .load_muscles import CHECK_MESSAGES, MUSCLE_CHECKS, value_ok
 from .spec import (
     BodySpec,
     ContactSphereSpec,
@@ -730,19 +731,11 @@ _MUSCLE_MAP: dict[str, dict[str, tuple[str, float]]] = {
 _MUSCLE_COMMON = (("max_isometric_force", 1000.0, "pos", "N"), ("optimal_fiber_length", 0.1, "pos", "m"),
                   ("tendon_slack_length", 0.2, "pos", "m"), ("pennation_angle_at_optimal", 0.0, "angle", "rad"),
                   ("max_contraction_velocity", 10.0, "pos", "optimal fiber lengths/s"))
-_MUSCLE_CHECKS = {"tendon_strain_at_one_norm_force": "pos", "passive_fiber_strain_at_one_norm_force": "pos",
-                  "active_force_width_scale": "ge1", "fiber_damping": "nonneg", "activation_time_constant": "pos",
-                  "deactivation_time_constant": "pos", "activation_dynamics_smoothing": "pos",
-                  "default_activation": "pos"}
-_CHECK_MESSAGES = {"pos": "a positive number", "nonneg": "a number >= 0", "ge1": "a number >= 1",
-                   "angle": "an angle in [0, pi/2) rad"}
 
 
 def _check_value(r: _Osim, element, tag: str, value: float, kind: str) -> float:
-    ok = {"pos": value > 0, "nonneg": value >= 0, "ge1": value >= 1,
-          "angle": 0 <= value < math.pi / 2}[kind]
-    if not ok:
-        r.fail(element, tag, f"expected {_CHECK_MESSAGES[kind]}, got {value}")
+    if not value_ok(value, kind):
+        r.fail(element, tag, f"expected {CHECK_MESSAGES[kind]}, got {value}")
     return value
 
 
@@ -907,7 +900,7 @@ def _muscle(r: _Osim, m, coordinates: set[str], wraps: dict[str, WrapSpec]) -> M
         owner, _, tag = source.rpartition("/")
         element = m.find(owner) if owner else m
         value = default if element is None else r.number(element, tag, default)
-        values[key] = _check_value(r, element if element is not None else m, tag, value, _MUSCLE_CHECKS[key])
+        values[key] = _check_value(r, element if element is not None else m, tag, value, MUSCLE_CHECKS[key])
     if m.tag == "DeGrooteFregly2016Muscle":
         values["ignore_passive_fiber_force"] = r.boolean(m, "ignore_passive_fiber_force", False)
     values["ignore_tendon_compliance"] = r.boolean(m, "ignore_tendon_compliance", False)
@@ -1069,6 +1062,7 @@ def load_osim(path: str | Path) -> ModelSpec:
     bodies = _bodies(r)
     joints = _joints(r, {b.name for b in bodies})
     order = _tree_order(r, bodies, joints)
+    check_moved_mass(bodies, joints, lambda body: r.where(None, f"bodyset/{body}/mass"))
     body_by_name = {b.name: b for b in bodies}
     joint_by_child = {j.child: j for j in joints}
     points = _markers(r)
