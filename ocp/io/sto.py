@@ -39,12 +39,23 @@ def read_sto(path: str | Path) -> tuple[np.ndarray, dict[str, np.ndarray], dict[
     labels = lines[end + 1].split("\t") if end + 1 < len(lines) else []
     if not labels or labels[0].strip().lower() != "time":
         raise InputError(f"{path}:{end + 2}", "expected a column header line starting with 'time'")
-    try:
-        data = np.array([[float(x) for x in line.split()] for line in lines[end + 2:] if line.strip()])
-    except ValueError as exc:
-        raise InputError(str(path), f"non-numeric table entry: {exc}") from None
-    if data.ndim != 2 or data.shape[1] != len(labels):
-        raise InputError(str(path), f"table rows do not have {len(labels)} columns")
+    rows = []
+    for number, line in enumerate(lines[end + 2:], start=end + 3):
+        words = line.split()
+        if not words:
+            continue
+        if len(words) != len(labels):
+            raise InputError(f"{path}:{number}", f"table rows do not have {len(labels)} columns (this one has "
+                                                 f"{len(words)})")
+        try:
+            rows.append([float(x) for x in words])
+        except ValueError as exc:
+            raise InputError(f"{path}:{number}", f"non-numeric table entry: {exc}") from None
+        if not np.isfinite(rows[-1][0]):
+            raise InputError(f"{path}:{number}", f"time {words[0]!r} is not a finite number")
+    if not rows:
+        raise InputError(str(path), "the table has no rows")
+    data = np.array(rows)
     return data[:, 0], {k.strip(): data[:, i] for i, k in enumerate(labels) if i}, header
 
 

@@ -148,7 +148,7 @@ def read_kinematics(path: str | Path, skeleton, *, lowpass_hz: float | None = No
     t, columns, header = read_sto(path)
     if len(t) < 6:
         raise InputError(where, f"need at least 6 rows to spline the coordinates, the table has {len(t)}")
-    if np.any(np.diff(t) <= 0):
+    if not np.all(np.diff(t) > 0):
         raise InputError(where, "the time column is not increasing")
     values = coordinate_columns(columns, header, skeleton, where)
     names = tuple(skeleton.coordinate_names)
