@@ -517,7 +517,7 @@ def function_from_spec(spec: Mapping, where: str) -> ScalarFunction:
     if "type" not in spec:
         raise InputError(where, f"missing key 'type'; valid types: {valid}")
     kind = spec["type"]
-    if kind not in _SPEC_READERS:
+    if not isinstance(kind, str) or kind not in _SPEC_READERS:
         raise InputError(f"{where}.type", f"unknown function type {kind!r}; valid types: {valid}")
     keys, read = _SPEC_READERS[kind]
     for key in keys:

@@ -244,6 +244,8 @@ def _joints(r: Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
                 if t["type"] not in ("rotation", "translation"):
                     r.fail(f"{tk}.type", f"expected 'rotation' or 'translation', got {describe(t['type'])}")
                 coordinate = t.get("coordinate")
+                if coordinate is not None:
+                    coordinate = r.name(coordinate, f"{tk}.coordinate")
                 fn_spec = t.get("function", {"type": "linear", "slope": 1.0, "intercept": 0.0})
                 fn = function_from_spec(fn_spec, r.where(f"{tk}.function"))
                 if coordinate is None and fn_spec.get("type") != "constant":
@@ -251,7 +253,8 @@ def _joints(r: Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
                 transforms.append(TransformSpec("R" if t["type"] == "rotation" else "P",
                                                 _unit_axis(r, t["axis"], f"{tk}.axis"), coordinate, fn))
             translational = []  # decided below from the transforms each coordinate drives
-            names = [c if isinstance(c, str) else (c or {}).get("name") for c in coords_raw] \
+            names = [c if isinstance(c, str) else c.get("name") if isinstance(c, Mapping) else None
+                     for c in coords_raw] \
                 if isinstance(coords_raw, list) else []
             for n in names:
                 kinds = {t.kind for t in transforms if t.coordinate == n}
