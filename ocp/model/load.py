@@ -296,15 +296,19 @@ def _tree_order(r: Reader, bodies: list[BodySpec], joints: list[JointSpec]) -> l
     for b in bodies:
         if b.name not in parent_of:
             r.fail(f"bodies.{b.name}", "body is not the child of any joint (add a joint, e.g. a weld to ground)")
+    grounded = {GROUND}  # bodies known to lead down to ground: each body is walked once
     for b in bodies:  # cycle detection: walk up to ground
         seen, node = [b.name], b.name
-        while node != GROUND:
+        on_path = {b.name}
+        while node not in grounded:
             node = parent_of[node]
-            if node in seen:
+            if node in on_path:
                 cycle = " -> ".join(seen[seen.index(node):] + [node])
                 joint = next(j.name for j in joints if j.child == b.name)
                 r.fail(f"joints.{joint}", f"the joints form a cycle ({cycle}); they must form a tree rooted at ground")
             seen.append(node)
+            on_path.add(node)
+        grounded.update(seen)
     order = depth_first_order(joints, GROUND)
     return order
 

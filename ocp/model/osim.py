@@ -182,7 +182,9 @@ def _parse(path: Path):
         DET = None
     if DET is not None:
         try:
-            return DET.fromstring(data, forbid_dtd=True, forbid_entities=True, forbid_external=True)
+            root = DET.fromstring(data, forbid_dtd=True, forbid_entities=True, forbid_external=True)
+            _check_depth(path, root)
+            return root
         except DefusedXmlException as exc:
             raise InputError(str(path), f"refusing to parse XML with DTD or entity declarations ({exc})") from None
         except DET.ParseError as exc:
@@ -197,11 +199,27 @@ def _parse(path: Path):
         raise InputError(str(path), "refusing to parse XML with a <!DOCTYPE> or <!ENTITY> declaration "
                                     "(OpenSim never writes them; they allow entity-expansion attacks)")
     try:
-        return ET.fromstring(data)
+        root = ET.fromstring(data)
     except ET.ParseError as exc:
         raise _syntax_error(path, exc) from None
-    except (LookupError, ValueError) as exc:  # unknown or unsupported encoding in the XML declaration
+    except (LookupError, ValueError) as exc:
         raise InputError(str(path), f"cannot decode the XML: {exc}") from None
+    _check_depth(path, root)
+    return root
+
+
+#: Deepest element nesting read (OpenSim files nest about 13 levels; the readers recurse into them).
+MAX_XML_DEPTH = 100
+
+
+def _check_depth(path: Path, root) -> None:
+    stack = [(root, 1)]
+    while stack:
+        element, depth = stack.pop()
+        if depth > MAX_XML_DEPTH:
+            raise InputError(str(path), f"XML elements nested more than {MAX_XML_DEPTH} levels deep (<{element.tag}>); "
+                                        "OpenSim files nest about 13")
+        stack.extend((child, depth + 1) for child in element)
 
 
 class _Prolog(Exception):
@@ -382,6 +400,8 @@ class _Osim:
                                   "PhysicalOffsetFrame")
         if id(element) in _seen:
             self.fail(element, "socket_parent", "offset frames refer to each other in a cycle")
+        if len(_seen) >= MAX_XML_DEPTH:
+            self.fail(element, "socket_parent", f"a chain of more than {MAX_XML_DEPTH} offset frames")
         own = Offset(self.numbers(element, "translation", 3, (0.0, 0.0, 0.0), "m"),
                      self.numbers(element, "orientation", 3, (0.0, 0.0, 0.0), "rad"))
         body, pose, parent_offset = self.frame(self.text(element, "socket_parent"), element, "socket_parent",
