@@ -117,11 +117,15 @@ def _load_mesh(path: Path, where: str):
     if not path.is_file():
         raise InputError(where, f"mesh file not found: {path}")
     try:
-        mesh = trimesh.load(path, force="mesh", process=True)
+        mesh = trimesh.load(path, force="mesh", process=False)
     except Exception as error:  # trimesh raises many types for unreadable files
         raise InputError(where, f"cannot read mesh file {path}: {error}") from error
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise InputError(where, f"mesh file {path} holds no triangles")
+    bad = ~np.all(np.isfinite(mesh.vertices), axis=1)
+    if bad.any():  # processing would drop their faces silently (and a repair close the hole)
+        raise InputError(where, f"mesh file {path} has {int(bad.sum())} vertices with non-finite coordinates")
+    mesh.process()
     return mesh
 
 
