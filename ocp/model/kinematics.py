@@ -110,14 +110,19 @@ def lowpass(t: np.ndarray, y: np.ndarray, cutoff_hz: float, where: str) -> np.nd
     return _butterworth3(_butterworth3(y, step, cutoff_hz)[::-1], step, cutoff_hz)[::-1]
 
 
-def _natural_quintic(t: np.ndarray, Y: np.ndarray):
+def _natural_quintic(t: np.ndarray, Y: np.ndarray, where: str = "the coordinate table"):
     """The natural quintic spline interpolating rows `Y` at `t` (third and fourth derivatives
     zero at both ends): what a GCV spline of degree 5 with zero error variance is."""
     from scipy.interpolate import make_interp_spline
 
     zero = np.zeros(np.shape(Y)[1:])
     ends = [(3, zero), (4, zero)]
-    return make_interp_spline(t, Y, k=5, bc_type=(ends, ends))
+    try:
+        return make_interp_spline(t, Y, k=5, bc_type=(ends, ends))
+    except ValueError as exc:  # scipy's solve overflowed: steps of very different sizes (e.g. 1e-320 s)
+        dt = np.diff(t)
+        raise InputError(where, f"cannot spline the coordinates ({exc}): time steps from {dt.min():.3g} to "
+                                f"{dt.max():.3g} s") from None
 
 
 def _finite(values: np.ndarray, step: str, where: str) -> np.ndarray:
@@ -167,8 +172,8 @@ def read_kinematics(path: str | Path, skeleton, *, lowpass_hz: float | None = No
         padded = [_padded(t, Y[:, i], len(t) // 2) for i in range(Y.shape[1])]
         ts = padded[0][0]
         Y = _finite(np.column_stack([lowpass(ts, y, lowpass_hz, where) for _, y in padded]), "filtering", where)
-    speeds = _finite(_natural_quintic(ts, Y)(ts, 1), "differentiating", where)
-    accelerations = _finite(_natural_quintic(ts, speeds)(ts, 1), "differentiating", where)
+    speeds = _finite(_natural_quintic(ts, Y, where)(ts, 1), "differentiating", where)
+    accelerations = _finite(_natural_quintic(ts, speeds, where)(ts, 1), "differentiating", where)
     rows = np.searchsorted(ts, t[keep] - eps)  # the frames' rows in the (padded) table
     return Kinematics(t[keep], names, Y[rows], speeds[rows], accelerations[rows], str(path), lowpass_hz)
 
