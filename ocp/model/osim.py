@@ -693,6 +693,8 @@ def _contact(r: _Osim) -> tuple[tuple[HalfSpaceSpec, ...], tuple[ContactSphereSp
             r.fail(force, "socket_sphere", f"expected a ContactSphere, got <{sphere.tag}>")
         if plane.tag != "ContactHalfSpace":
             r.fail(force, "socket_half_space", f"expected a ContactHalfSpace, got <{plane.tag}>")
+        if id(plane) not in half_spaces:
+            r.fail(force, "socket_half_space", "the ContactHalfSpace has no socket_frame")
         used.add(id(sphere))
         body, location = _point_in_body(r, sphere, "socket_frame")
         params = {"radius": r.number(sphere, "radius", unit="m")}
