@@ -346,9 +346,13 @@ REGRESSIONS = {
     "sto/nan_time.sto": ({}, "not a finite number"),
     "sto/ragged_row.sto": ({}, "do not have 11 columns"),
     "mesh/nan_vertex.stl": ({"density": 1000.0, "repair": True}, "non-finite coordinates"),
+    "osim/half_space_without_frame.osim": ({}, "has no socket_frame"),
+    "kinematics/tiny_time_step.sto": ({}, "cannot spline the coordinates"),
+    "model_yaml/list_key.yaml": ({}, "key"),
 }
 #: found in ocp/yamlio.py, which this branch does not change (reported; fixed on main): xfail until merged
-KNOWN = {"model_yaml/invalid_utf8.yaml": "invalid UTF-8 escapes ocp/yamlio.py as UnicodeDecodeError"}
+KNOWN = {"model_yaml/invalid_utf8.yaml": "invalid UTF-8 escapes ocp/yamlio.py as UnicodeDecodeError",
+         "model_yaml/list_key.yaml": "a list as a mapping key escapes ocp/yamlio.py's duplicate-key check as TypeError"}
 CASE_FILE = {"model_yaml": "model.yaml", "osim": "model.osim", "sto": "table.sto", "kinematics": "q.sto",
              "external_loads": "grf.xml", "problem": "problem.yaml", "mesh": "mesh.stl"}
 
@@ -380,7 +384,7 @@ def test_regression_input_raises_input_error(name):
         else:
             try:
                 result = check(target, case, Path(d))
-            except UnicodeDecodeError:
+            except (UnicodeDecodeError, TypeError):
                 if name not in KNOWN:
                     raise
                 pytest.xfail(KNOWN[name])

@@ -1,0 +1,5 @@
+name: list_key
+? [a, b]
+: 1
+bodies: {}
+joints: {}
