@@ -53,6 +53,35 @@ def validate_inertia(I: np.ndarray, where: str, mass: float) -> None:
                                 "I1 + I2 >= I3 (no rigid body has them)")
 
 
+def check_moved_mass(bodies, joints, where) -> None:
+    """Raise InputError (at ``where(body)``) when a joint with coordinates moves only massless
+    bodies: its coordinates would have a singular mass matrix. Massless bodies welded to others
+    (or carrying mass further down the tree) are fine. The joints form a tree (checked before)."""
+    mass = {b.name: b.mass for b in bodies}
+    children: dict[str, list[str]] = {}
+    for j in joints:
+        children.setdefault(j.parent, []).append(j.child)
+    carried: dict[str, float] = {}
+
+    def subtree(body: str) -> float:
+        if body not in carried:
+            stack, order = [body], []
+            while stack:  # iterative: deep chains do not hit the recursion limit
+                node = stack.pop()
+                order.append(node)
+                stack.extend(c for c in children.get(node, []) if c not in carried)
+            for node in reversed(order):
+                carried[node] = mass.get(node, 0.0) + sum(carried[c] for c in children.get(node, []))
+        return carried[body]
+
+    for j in joints:
+        if j.coordinates and subtree(j.child) <= 0:
+            raise InputError(where(j.child), f"body '{j.child}' has zero mass and carries no body with mass, but "
+                                             f"joint '{j.name}' moves it (coordinates "
+                                             f"{', '.join(c.name for c in j.coordinates)}): the mass matrix would be "
+                                             "singular; give it a positive mass, or weld it")
+
+
 def inertia_matrix(values: tuple[float, ...]) -> np.ndarray:
     """[Ixx, Iyy, Izz] or OpenSim's [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] → symmetric 3x3 (kg m²)."""
     ixx, iyy, izz, ixy, ixz, iyz = (*values, 0.0, 0.0, 0.0)[:6]
@@ -71,6 +100,7 @@ def load_model_yaml(path: str | Path) -> ModelSpec:
     bodies = _bodies(r, data["bodies"], path.parent)
     joints = _joints(r, data["joints"], {b.name for b in bodies})
     order = _tree_order(r, bodies, joints)
+    check_moved_mass(bodies, joints, lambda body: r.where(f"bodies.{body}.mass"))
     body_by_name = {b.name: b for b in bodies}
     joint_by_child = {j.child: j for j in joints}
     known = {GROUND, *body_by_name}
@@ -214,6 +244,8 @@ def _joints(r: Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
                 if t["type"] not in ("rotation", "translation"):
                     r.fail(f"{tk}.type", f"expected 'rotation' or 'translation', got {describe(t['type'])}")
                 coordinate = t.get("coordinate")
+                if coordinate is not None:
+                    coordinate = r.name(coordinate, f"{tk}.coordinate")
                 fn_spec = t.get("function", {"type": "linear", "slope": 1.0, "intercept": 0.0})
                 fn = function_from_spec(fn_spec, r.where(f"{tk}.function"))
                 if coordinate is None and fn_spec.get("type") != "constant":
@@ -221,7 +253,8 @@ def _joints(r: Reader, data: Any, bodies: set[str]) -> list[JointSpec]:
                 transforms.append(TransformSpec("R" if t["type"] == "rotation" else "P",
                                                 _unit_axis(r, t["axis"], f"{tk}.axis"), coordinate, fn))
             translational = []  # decided below from the transforms each coordinate drives
-            names = [c if isinstance(c, str) else (c or {}).get("name") for c in coords_raw] \
+            names = [c if isinstance(c, str) else c.get("name") if isinstance(c, Mapping) else None
+                     for c in coords_raw] \
                 if isinstance(coords_raw, list) else []
             for n in names:
                 kinds = {t.kind for t in transforms if t.coordinate == n}
@@ -263,15 +296,19 @@ def _tree_order(r: Reader, bodies: list[BodySpec], joints: list[JointSpec]) -> l
     for b in bodies:
         if b.name not in parent_of:
             r.fail(f"bodies.{b.name}", "body is not the child of any joint (add a joint, e.g. a weld to ground)")
+    grounded = {GROUND}  # bodies known to lead down to ground: each body is walked once
     for b in bodies:  # cycle detection: walk up to ground
         seen, node = [b.name], b.name
-        while node != GROUND:
+        on_path = {b.name}
+        while node not in grounded:
             node = parent_of[node]
-            if node in seen:
+            if node in on_path:
                 cycle = " -> ".join(seen[seen.index(node):] + [node])
                 joint = next(j.name for j in joints if j.child == b.name)
                 r.fail(f"joints.{joint}", f"the joints form a cycle ({cycle}); they must form a tree rooted at ground")
             seen.append(node)
+            on_path.add(node)
+        grounded.update(seen)
     order = depth_first_order(joints, GROUND)
     return order
 
@@ -292,6 +329,9 @@ def _points(r: Reader, data: Any, known: set[str]) -> tuple[PointSpec, ...]:
 
 def _contact(r: Reader, data: Any, known: set[str]):
     data = r.mapping(data, "contact", ("half_spaces", "spheres"))
+    for k in ("half_spaces", "spheres"):
+        if not isinstance(data.get(k) or {}, Mapping):
+            r.fail(f"contact.{k}", f"expected a mapping of name to settings, got {describe(data[k])}")
     half_spaces = []
     for name, h in (data.get("half_spaces") or {}).items():
         key = f"contact.half_spaces.{name}"

@@ -18,9 +18,11 @@ Safe parsing
 ------------
 ``.osim`` files are XML. If the optional package ``defusedxml`` is importable it parses the
 file (with DTDs, entities and external references forbidden). Otherwise the standard library
-parser is used after a guard that rejects any file containing ``<!DOCTYPE`` or ``<!ENTITY``
-(OpenSim never writes either), which rules out entity-expansion ("billion laughs") and external
-entity attacks; the standard library parser does not fetch external resources itself.
+parser is used after a guard that rejects any file with a document type declaration
+(``<!DOCTYPE``, where ``<!ENTITY`` declarations live; OpenSim never writes one), found by an
+expat pre-scan of the prolog in the file's own encoding (so a UTF-16 file cannot hide it), which
+rules out entity-expansion ("billion laughs") and external entity attacks; the standard library
+parser does not fetch external resources itself.
 
 OpenSim semantics (verified numerically against opensim 4.6 in tests/unit/test_osim.py)
 ------------------------------------------------------------------------------------------
@@ -91,7 +93,6 @@ OpenSim's ``CoordinateSet`` (match them by name). Contact spheres are named afte
 from __future__ import annotations
 
 import math
-import re
 import warnings
 from collections import Counter
 from pathlib import Path
@@ -107,7 +108,8 @@ from .functions import (
     find_osim_function,
     function_from_osim,
 )
-from .load import CONTACT_PARAMETERS, GROUND, check_unique_names, inertia_matrix
+from .load import CONTACT_PARAMETERS, GROUND, check_moved_mass, check_unique_names, inertia_matrix
+from .load_muscles import CHECK_MESSAGES, MUSCLE_CHECKS, value_ok
 from .spec import (
     BodySpec,
     ContactSphereSpec,
@@ -180,20 +182,74 @@ def _parse(path: Path):
         DET = None
     if DET is not None:
         try:
-            return DET.fromstring(data, forbid_dtd=True, forbid_entities=True, forbid_external=True)
+            root = DET.fromstring(data, forbid_dtd=True, forbid_entities=True, forbid_external=True)
+            _check_depth(path, root)
+            return root
         except DefusedXmlException as exc:
             raise InputError(str(path), f"refusing to parse XML with DTD or entity declarations ({exc})") from None
         except DET.ParseError as exc:
             raise _syntax_error(path, exc) from None
     import xml.etree.ElementTree as ET
 
-    if re.search(rb"<!\s*(DOCTYPE|ENTITY)", data, re.IGNORECASE):
+    try:
+        doctype = _has_doctype(data)
+    except (LookupError, ValueError) as exc:  # unknown or unsupported encoding in the XML declaration
+        raise InputError(str(path), f"cannot decode the XML: {exc}") from None
+    if doctype:
         raise InputError(str(path), "refusing to parse XML with a <!DOCTYPE> or <!ENTITY> declaration "
                                     "(OpenSim never writes them; they allow entity-expansion attacks)")
     try:
-        return ET.fromstring(data)
+        root = ET.fromstring(data)
     except ET.ParseError as exc:
         raise _syntax_error(path, exc) from None
+    except (LookupError, ValueError) as exc:
+        raise InputError(str(path), f"cannot decode the XML: {exc}") from None
+    _check_depth(path, root)
+    return root
+
+
+#: Deepest element nesting read (OpenSim files nest about 13 levels; the readers recurse into them).
+MAX_XML_DEPTH = 100
+
+
+def _check_depth(path: Path, root) -> None:
+    stack = [(root, 1)]
+    while stack:
+        element, depth = stack.pop()
+        if depth > MAX_XML_DEPTH:
+            raise InputError(str(path), f"XML elements nested more than {MAX_XML_DEPTH} levels deep (<{element.tag}>); "
+                                        "OpenSim files nest about 13")
+        stack.extend((child, depth + 1) for child in element)
+
+
+class _Prolog(Exception):
+    """Raised by the pre-scan of :func:`_has_doctype`: a document type declaration, or the root
+    element (the end of the prolog)."""
+
+
+def _has_doctype(data: bytes) -> bool:
+    """Whether the XML prolog of `data` holds a document type declaration (the only place entities
+    can be declared). expat reads the prolog in the file's own encoding (a byte search would miss
+    a UTF-16 ``<!DOCTYPE``) and stops at the root element; syntax errors are left to the parse."""
+    import xml.parsers.expat
+
+    def found(*_):
+        raise _Prolog(True)
+
+    def root(*_):
+        raise _Prolog(False)
+
+    parser = xml.parsers.expat.ParserCreate()
+    parser.StartDoctypeDeclHandler = found
+    parser.EntityDeclHandler = found
+    parser.StartElementHandler = root
+    try:
+        parser.Parse(data, True)
+    except _Prolog as answer:
+        return answer.args[0]
+    except xml.parsers.expat.ExpatError:
+        pass
+    return False
 
 
 def _syntax_error(path: Path, exc) -> InputError:
@@ -344,6 +400,8 @@ class _Osim:
                                   "PhysicalOffsetFrame")
         if id(element) in _seen:
             self.fail(element, "socket_parent", "offset frames refer to each other in a cycle")
+        if len(_seen) >= MAX_XML_DEPTH:
+            self.fail(element, "socket_parent", f"a chain of more than {MAX_XML_DEPTH} offset frames")
         own = Offset(self.numbers(element, "translation", 3, (0.0, 0.0, 0.0), "m"),
                      self.numbers(element, "orientation", 3, (0.0, 0.0, 0.0), "rad"))
         body, pose, parent_offset = self.frame(self.text(element, "socket_parent"), element, "socket_parent",
@@ -635,6 +693,8 @@ def _contact(r: _Osim) -> tuple[tuple[HalfSpaceSpec, ...], tuple[ContactSphereSp
             r.fail(force, "socket_sphere", f"expected a ContactSphere, got <{sphere.tag}>")
         if plane.tag != "ContactHalfSpace":
             r.fail(force, "socket_half_space", f"expected a ContactHalfSpace, got <{plane.tag}>")
+        if id(plane) not in half_spaces:
+            r.fail(force, "socket_half_space", "the ContactHalfSpace has no socket_frame")
         used.add(id(sphere))
         body, location = _point_in_body(r, sphere, "socket_frame")
         params = {"radius": r.number(sphere, "radius", unit="m")}
@@ -693,19 +753,11 @@ _MUSCLE_MAP: dict[str, dict[str, tuple[str, float]]] = {
 _MUSCLE_COMMON = (("max_isometric_force", 1000.0, "pos", "N"), ("optimal_fiber_length", 0.1, "pos", "m"),
                   ("tendon_slack_length", 0.2, "pos", "m"), ("pennation_angle_at_optimal", 0.0, "angle", "rad"),
                   ("max_contraction_velocity", 10.0, "pos", "optimal fiber lengths/s"))
-_MUSCLE_CHECKS = {"tendon_strain_at_one_norm_force": "pos", "passive_fiber_strain_at_one_norm_force": "pos",
-                  "active_force_width_scale": "ge1", "fiber_damping": "nonneg", "activation_time_constant": "pos",
-                  "deactivation_time_constant": "pos", "activation_dynamics_smoothing": "pos",
-                  "default_activation": "pos"}
-_CHECK_MESSAGES = {"pos": "a positive number", "nonneg": "a number >= 0", "ge1": "a number >= 1",
-                   "angle": "an angle in [0, pi/2) rad"}
 
 
 def _check_value(r: _Osim, element, tag: str, value: float, kind: str) -> float:
-    ok = {"pos": value > 0, "nonneg": value >= 0, "ge1": value >= 1,
-          "angle": 0 <= value < math.pi / 2}[kind]
-    if not ok:
-        r.fail(element, tag, f"expected {_CHECK_MESSAGES[kind]}, got {value}")
+    if not value_ok(value, kind):
+        r.fail(element, tag, f"expected {CHECK_MESSAGES[kind]}, got {value}")
     return value
 
 
@@ -870,7 +922,7 @@ def _muscle(r: _Osim, m, coordinates: set[str], wraps: dict[str, WrapSpec]) -> M
         owner, _, tag = source.rpartition("/")
         element = m.find(owner) if owner else m
         value = default if element is None else r.number(element, tag, default)
-        values[key] = _check_value(r, element if element is not None else m, tag, value, _MUSCLE_CHECKS[key])
+        values[key] = _check_value(r, element if element is not None else m, tag, value, MUSCLE_CHECKS[key])
     if m.tag == "DeGrooteFregly2016Muscle":
         values["ignore_passive_fiber_force"] = r.boolean(m, "ignore_passive_fiber_force", False)
     values["ignore_tendon_compliance"] = r.boolean(m, "ignore_tendon_compliance", False)
@@ -1032,6 +1084,7 @@ def load_osim(path: str | Path) -> ModelSpec:
     bodies = _bodies(r)
     joints = _joints(r, {b.name for b in bodies})
     order = _tree_order(r, bodies, joints)
+    check_moved_mass(bodies, joints, lambda body: r.where(None, f"bodyset/{body}/mass"))
     body_by_name = {b.name: b for b in bodies}
     joint_by_child = {j.child: j for j in joints}
     points = _markers(r)
