@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 import yaml
 from fuzzing import ROOT, TARGETS, check, dump_yaml
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from ocp.errors import InputError
 
@@ -63,24 +63,11 @@ EXAMPLES = {"model_yaml": 120, "osim": 120, "sto": 250, "kinematics": 150, "exte
             "problem": 120}
 
 
-def _valid_utf8(case: dict) -> bool:
-    try:
-        for name, data in case.items():
-            if name.endswith(".yaml"):
-                data.decode("utf-8")
-        return True
-    except UnicodeDecodeError:
-        return False
-
-
 @pytest.mark.parametrize("reader", list(TARGETS))
 def test_mutated_input_loads_or_raises_input_error(reader):
     @fuzz_settings(EXAMPLES[reader])
     @given(TARGETS[reader].strategy())
     def prop(case):
-        # invalid UTF-8 in YAML escaped ocp/yamlio.py as UnicodeDecodeError (reported, fixed there;
-        # tests/data/fuzz/model_yaml/invalid_utf8.yaml): such cases are left to that regression test
-        assume(_valid_utf8(case))
         run(reader, case)
 
     prop()
@@ -338,7 +325,7 @@ REGRESSIONS = {
     "model_yaml/transform_coordinate_list.yaml": ({}, "expected a non-empty name"),
     "model_yaml/coordinate_entry_list.yaml": ({}, "expected a mapping"),
     "model_yaml/negative_activation_time_constant.yaml": ({}, "expected a positive number"),
-    "model_yaml/invalid_utf8.yaml": ({}, "UTF-8|utf-8|decode"),
+    "model_yaml/invalid_utf8.yaml": ({}, "not UTF-8 text"),
     "problem/goal_type_list.yaml": ({}, "unknown goal type"),
     "problem/variables_key_number.yaml": ({}, "expected a variable name"),
     "kinematics/huge_value.sto": ({"lowpass_hz": 6.0}, "overflowed"),
@@ -348,11 +335,8 @@ REGRESSIONS = {
     "mesh/nan_vertex.stl": ({"density": 1000.0, "repair": True}, "non-finite coordinates"),
     "osim/half_space_without_frame.osim": ({}, "has no socket_frame"),
     "kinematics/tiny_time_step.sto": ({}, "cannot spline the coordinates"),
-    "model_yaml/list_key.yaml": ({}, "key"),
+    "model_yaml/list_key.yaml": ({}, "a mapping key must be a name or a number"),
 }
-#: found in ocp/yamlio.py, which this branch does not change (reported; fixed on main): xfail until merged
-KNOWN = {"model_yaml/invalid_utf8.yaml": "invalid UTF-8 escapes ocp/yamlio.py as UnicodeDecodeError",
-         "model_yaml/list_key.yaml": "a list as a mapping key escapes ocp/yamlio.py's duplicate-key check as TypeError"}
 CASE_FILE = {"model_yaml": "model.yaml", "osim": "model.osim", "sto": "table.sto", "kinematics": "q.sto",
              "external_loads": "grf.xml", "problem": "problem.yaml", "mesh": "mesh.stl"}
 
@@ -382,11 +366,6 @@ def test_regression_input_raises_input_error(name):
                 else:
                     result = None
         else:
-            try:
-                result = check(target, case, Path(d))
-            except (UnicodeDecodeError, TypeError):
-                if name not in KNOWN:
-                    raise
-                pytest.xfail(KNOWN[name])
+            result = check(target, case, Path(d))
     assert isinstance(result, InputError), f"{name}: expected an InputError, got {result!r}"
     assert re.search(message, str(result)), f"{name}: {result}"
