@@ -26,8 +26,18 @@ from . import __version__, interrupt
 from .errors import InputError, suggest
 
 
+EXIT_CODES = """exit codes:
+  0    success
+  1    solver failure: the run is written, marked failed (Ipopt's status, most violated
+       constraints), its solution sealed
+  2    bad input: one message naming the file and key, no traceback, nothing written
+  130  SIGINT, 143 SIGTERM: stopped inside Ipopt's iterations, the last iterate is written as
+       a failed run marked interrupted; stopped anywhere else, nothing is written"""
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="sinew", description="Optimal control of musculoskeletal models.")
+    p = argparse.ArgumentParser(prog="sinew", description="Optimal control of musculoskeletal models.",
+                                epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"sinew {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     m = sub.add_parser("model", help="summarise a model, or evaluate its dynamics at given states")
@@ -46,6 +56,9 @@ def _parser() -> argparse.ArgumentParser:
     so.add_argument("--allow-failed-guess", action="store_true",
                     help="accept a failed (sealed) run as --guess: start from its last iterate")
     so.add_argument("--quiet", action="store_true", help="no per-iteration progress lines")
+    so.add_argument("--json", action="store_true",
+                    help="print the run's summary.json (with run_dir and exit_code) on stdout, and every other "
+                         "line on stderr")
     ch = sub.add_parser("check", help="validate a problem and build its NLP without solving")
     ch.add_argument("problem")
     ch.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
@@ -420,7 +433,36 @@ def _cmd_solve(args) -> int:
         raise InputError(f"{args.problem}: kind", "a study file: run it with `sinew sweep`")
     if kind in ("static", "compare"):
         return (_cmd_static if kind == "static" else _cmd_compare)(args)
-    return _solve(args)[0]
+    if not args.json:
+        return _solve(args)[0]
+    import contextlib
+    import json as json_
+
+    stdout = sys.stdout
+    with contextlib.redirect_stdout(sys.stderr):
+        code, out = _solve(args)
+    info = json_.loads((out / "summary.json").read_text())
+    print(json_.dumps({**info, "run_dir": str(out), "exit_code": code}, indent=2), file=stdout)
+    return code
+
+
+class _Tee:
+    """A text stream writing to two others (the console and a run's ``sinew.log``)."""
+
+    def __init__(self, *streams):
+        self.streams = streams
+
+    def write(self, text: str) -> int:
+        for s in self.streams:
+            s.write(text)
+        return len(text)
+
+    def flush(self) -> None:
+        for s in self.streams:
+            s.flush()
+
+    def __getattr__(self, name: str):  # encoding, isatty, fileno, ...: the console's
+        return getattr(self.streams[0], name)
 
 
 def _solve(args):
@@ -435,6 +477,10 @@ def _solve(args):
     spec = load_spec(args.problem, _overrides(args.set))
     phased = isinstance(spec, PhasedSpec)
     tmp, final = new_run_dir(args.out, spec.name)
+    out = None
+    console = sys.stdout
+    log = open(tmp / "sinew.log", "w", encoding="utf-8")  # the console lines, kept in the run (renamed with it)
+    sys.stdout = _Tee(console, log)
     try:
         run, sol, report = (_solve_phased if phased else _solve_continued)(args, spec, tmp)
         info = {**summary(run, sol, time.perf_counter() - t0), **report, **_interrupted()}
@@ -442,12 +488,16 @@ def _solve(args):
             print(f"  start '{entry['start']}': {entry['status']} after {entry['iterations']} iterations, objective "
                   f"{entry['objective']:.6g}{' (chosen)' if entry['chosen'] else ''}")
         out = write_run(tmp, final, run, sol, info)
+        times = (f"phases end at {', '.join(f'{s.time[-1]:.4g}' for s in sol.phases)} s" if phased
+                 else f"final time {sol.time[-1]:.4g} s")
+        return _report(sol, info, out, times), out
     except BaseException:
-        discard(tmp)
+        if out is None:  # not yet renamed into place
+            discard(tmp)
         raise
-    times = (f"phases end at {', '.join(f'{s.time[-1]:.4g}' for s in sol.phases)} s" if phased
-             else f"final time {sol.time[-1]:.4g} s")
-    return _report(sol, info, out, times), out
+    finally:
+        sys.stdout = console
+        log.close()
 
 
 def _report(sol, info: dict, out, times: str) -> int:

@@ -282,3 +282,26 @@ def test_shipped_models_and_problems_from_any_folder(tmp_path):
     assert "using the shipped problem" in shipped.stderr
     typo = sinew("check", "jump/squat_jmp", cwd=tmp_path)
     assert typo.returncode == 2 and "did you mean 'jump/squat_jump_2d.yaml'" in typo.stderr
+
+
+# ---------------------------------------------------------------- output conventions
+
+
+def test_json_summary_on_stdout_console_lines_in_the_run_and_exit_codes_in_help(tmp_path):
+    """--json: stdout is exactly the run's summary (plus run_dir and exit_code), every other
+    line goes to stderr; each run keeps its console lines in sinew.log; --help lists the exit
+    codes."""
+    out = sinew("solve", PENDULUM, "--out", tmp_path, "--json")
+    assert out.returncode == 0, out.stderr
+    info = json.loads(out.stdout)
+    run = Path(info["run_dir"])
+    assert info["exit_code"] == 0 and info["status"] == "success"
+    assert {k: v for k, v in info.items() if k not in ("run_dir", "exit_code")} == json.loads(
+        (run / "summary.json").read_text())
+    assert "solved: Solve_Succeeded" in out.stderr
+    log = (run / "sinew.log").read_text()
+    assert "solving pendulum_swing_up" in log and "solved: Solve_Succeeded" in log and f"results: {run}" in log
+    failed = sinew("solve", PENDULUM, "--out", tmp_path, "--json", "--set", "solver.max_iterations=2")
+    assert failed.returncode == 1 and json.loads(failed.stdout)["exit_code"] == 1
+    help_text = sinew("--help").stdout
+    assert "exit codes:" in help_text and "143 SIGTERM" in help_text
