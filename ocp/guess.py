@@ -111,7 +111,8 @@ def to_w(traj: Trajectory, nlp) -> np.ndarray:
 def from_table(problem, nlp, path) -> Trajectory:
     """A guess from a table's columns (sinew names, OpenSim state paths or coordinate names;
     degrees converted). A table that spans the problem's time window is cut to it (by absolute
-    time); speeds (and accelerations) it lacks are the time derivatives of its coordinates; a
+    time); speeds (and accelerations) it lacks are the time derivatives of its coordinates (and
+    accelerations it lacks, of its speeds); Moco's names are read too (a Moco solution); a
     clock state ``/time`` is the time itself; other variables are 0."""
     from .errors import InputError
     from .io.sto import read_sto, variable_columns
@@ -136,4 +137,8 @@ def from_table(problem, nlp, path) -> Trajectory:
     X, Z = stack(lay.state_names), stack(lay.algebraic_names)
     if not any(n.startswith("/qdot/") for n in found):
         _speeds_from_coordinates(problem.model.skeleton, time, lay.state_names, X, lay.algebraic_names, Z)
+    elif not any(n.startswith("/qddot/") for n in found):  # e.g. an explicit-mode Moco solution: no accelerations
+        for n in lay.algebraic_names:
+            if n.startswith("/qddot/") and "/qdot/" + n[len("/qddot/"):] in found:
+                Z[lay.algebraic_names.index(n)] = np.gradient(found["/qdot/" + n[len("/qddot/"):]], time)
     return Trajectory(time, lay.state_names, X, lay.control_names, stack(lay.control_names), lay.algebraic_names, Z)

@@ -27,14 +27,17 @@ STANCE_THRESHOLD_N = 20.0
 
 def output_along(run, sol, name: str) -> np.ndarray:
     """A named model output (``dynamics.output``) at every grid point: (size, n_points)."""
-    model = run.problem.model
+    return evaluate_along(run.problem.model, sol, run.problem.model.output(name))
+
+
+def evaluate_along(model, sol, fn) -> np.ndarray:
+    """A point Function (x, z, u, p) of `model` at every grid point of `sol`: (size, n_points)."""
     names = list(model.state_names), list(model.control_names), list(model.algebraic_names)
     X, U, Z = (np.array([sol.get(n) for n in ns]).reshape(len(ns), len(sol.time)) for ns in names)
     values = getattr(sol, "parameters", None) or {}
     P = np.array([values.get(p.name, p.value if p.value is not None else np.nan)
                   for p in getattr(model, "parameters", [])], dtype=float)
     n = X.shape[1]
-    fn = model.output(name)
     return np.array(fn.map(n)(X, Z, U, np.tile(P.reshape(-1, 1), (1, n)))).reshape(-1, n)
 
 

@@ -172,6 +172,26 @@ class Dynamics:
             expr = expr[index]
         return self._point_function(re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_") or "output", expr)
 
+    @functools.cached_property
+    def output_table(self) -> tuple[tuple[str, ...], ca.Function]:
+        """Every component output at one grid point, as column names (``name``, or ``name[i]``
+        per component of a vector output) and one Function (x, z, u, p) → the stacked values
+        (SI units), for ``outputs.sto``. The variables themselves are not repeated, nor are
+        outputs the model cannot give (they raise NotImplementedError, KeyError or an input error
+        when asked for)."""
+        outputs = self._assembled[2]
+        names, exprs = [], []
+        for name in outputs:
+            try:
+                expr = ca.vec(outputs[name]())
+            except (NotImplementedError, KeyError, ValueError):  # an output this model cannot give (e.g. joint
+                continue                                         # reactions over wraps or with body-mass parameters)
+            n = expr.shape[0]
+            names += [name] if n == 1 else [f"{name}[{i}]" for i in range(n)]
+            exprs.append(expr)
+        empty = self._assembled[0].x[:0]
+        return tuple(names), self._point_function("output_table", ca.vertcat(*exprs) if exprs else empty)
+
     def output_names(self) -> list[str]:
         return [*self._assembled[2], *self.state_names, *self.control_names, *self.algebraic_names,
                 *self.parameter_names]

@@ -1,7 +1,8 @@
 """Run directories: ``results/<problem>/<timestamp>-<hash>/`` written atomically, never overwritten.
 
 Contents: ``summary.json``, ``solution.npz`` (trajectory + scaled w and multipliers for
-warm starts), ``solution.sto`` (OpenSim-readable; OpenSim state names for .osim models),
+warm starts), ``solution.sto`` (a MocoTrajectory under OpenSim's names: opensim.MocoTrajectory loads it),
+``outputs.sto`` (every model output over time),
 ``run.yaml`` (resolved problem, package versions, git commit), ``ipopt.log``,
 ``figures/*.png``.
 """
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .sto import write_sto
+from .sto import write_moco_trajectory, write_sto
 
 
 def package_versions() -> dict[str, str]:
@@ -94,25 +95,27 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def opensim_state_names(model_spec) -> dict[str, str]:
-    """sinew variable name → OpenSim state path (/jointset/<joint>/<coordinate>/value|speed)."""
-    out = {}
-    for j in model_spec.joints:
-        for c in j.coordinates:
-            out[f"/q/{c.name}"] = f"/jointset/{j.name}/{c.name}/value"
-            out[f"/qdot/{c.name}"] = f"/jointset/{j.name}/{c.name}/speed"
-    return out
-
-
-def _write_trajectory(folder: Path, phase, traj, name: str, **arrays) -> None:
-    """solution.npz (with the solver vectors in ``arrays``) and solution.sto (OpenSim state
-    names for .osim models) of a trajectory of `phase`'s model."""
+def _write_trajectory(folder: Path, phase, traj, name: str, meta: dict | None = None, **arrays) -> None:
+    """solution.npz (every variable, with the solver vectors in ``arrays``) and solution.sto, a
+    MocoTrajectory under OpenSim's names (:func:`ocp.io.sto.write_moco_trajectory`) of a
+    trajectory of `phase`'s model."""
     traj.to_npz(folder / "solution.npz", **arrays)
-    model_spec = phase.problem.model.skeleton.spec
-    osim = model_spec.source.lower().endswith(".osim")
-    rename = opensim_state_names(model_spec) if osim else {}
-    cols = {rename.get(n, n): traj.get(n) for n in (*traj.state_names, *traj.control_names)}
-    write_sto(folder / "solution.sto", traj.time, cols, name=name)
+    design = phase.nlp.layout.design_names  # Moco's parameters are design variables, not fixed NLP parameters
+    parameters = {k: v for k, v in (getattr(traj, "parameters", None) or {}).items() if k in design}
+    write_moco_trajectory(folder / "solution.sto", traj, phase.problem.model.skeleton.spec, name=name,
+                          parameters=parameters, meta=meta)
+    write_outputs(folder / "outputs.sto", phase, traj, name)
+
+
+def write_outputs(path: Path, phase, traj, name: str) -> None:
+    """outputs.sto: every model output (``dynamics.output`` names: forces, joint reactions,
+    positions, muscle quantities, ...; one column per component, SI units) at the grid points."""
+    from ..analysis.metrics import evaluate_along
+
+    model = phase.problem.model
+    names, fn = model.output_table
+    values = evaluate_along(model, traj, fn)
+    write_sto(path, traj.time, dict(zip(names, values)), name=f"{name} outputs")
 
 
 def write_meta(tmp: Path, spec, summary: dict) -> None:
@@ -129,7 +132,9 @@ def write_run(tmp: Path, final: Path, run, sol, summary: dict, figures: bool = T
     one folder per phase, ``phases/<name>/`` (solution.npz, solution.sto)."""
     values = sol.unseal() if sol.sealed else sol
     first = run.phases[0]
-    _write_trajectory(tmp, first, values, run.spec.name, w=sol.w, lam_w=sol.lam_w, lam_g=sol.lam_g,
+    meta = {"objective": sol.objective, "status": sol.status, "success": str(bool(sol.success)).lower(),
+            "num_iterations": sol.iterations}
+    _write_trajectory(tmp, first, values, run.spec.name, meta, w=sol.w, lam_w=sol.lam_w, lam_g=sol.lam_g,
                       success=np.array(sol.success))
     write_meta(tmp, run.spec, summary)
     for ph, s in zip(run.phases if sol.phases else (), sol.phases):
