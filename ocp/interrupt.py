@@ -47,9 +47,16 @@ def received() -> int | None:
 
 @contextmanager
 def handling():
-    """Handle SIGINT and SIGTERM as the module docstring says, for the duration of a command."""
-    previous = {s: signal.signal(s, _handler) for s in SIGNALS}
+    """Handle SIGINT and SIGTERM as the module docstring says, for the duration of a command.
+    Only the main thread may install signal handlers: called from another thread (the CLI's
+    ``main`` run by a thread pool), it leaves the handlers as they are."""
+    import threading
+
     _state.update(signal=None, in_solver=False)
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, _handler) for s in SIGNALS}
     try:
         yield
     finally:

@@ -154,6 +154,29 @@ def test_partial_folder_of_a_live_process_is_kept(tmp_path):
     assert mine.is_dir() and not dead.exists()
 
 
+def test_signal_handling_outside_the_main_thread_leaves_the_handlers_alone():
+    """Only the main thread may install signal handlers: the CLI's main() run from a thread
+    (a notebook's executor) must not fail on it."""
+    import threading
+
+    from ocp import interrupt
+
+    before = signal.getsignal(signal.SIGINT)
+    errors = []
+
+    def command():
+        try:
+            with interrupt.handling():
+                pass
+        except Exception as exc:  # noqa: BLE001 - any failure is the test's finding
+            errors.append(exc)
+
+    worker = threading.Thread(target=command)
+    worker.start()
+    worker.join()
+    assert not errors and signal.getsignal(signal.SIGINT) is before
+
+
 # ---------------------------------------------------------------- solver failures
 
 
