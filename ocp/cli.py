@@ -56,9 +56,12 @@ def _parser() -> argparse.ArgumentParser:
     so.add_argument("--allow-failed-guess", action="store_true",
                     help="accept a failed (sealed) run as --guess: start from its last iterate")
     so.add_argument("--quiet", action="store_true", help="no per-iteration progress lines")
-    so.add_argument("--json", action="store_true",
-                    help="print the run's summary.json (with run_dir and exit_code) on stdout, and every other "
-                         "line on stderr")
+    out_mode = so.add_mutually_exclusive_group()
+    out_mode.add_argument("--json", action="store_true",
+                          help="print the run's summary.json (with run_dir and exit_code) on stdout, and every other "
+                               "line on stderr")
+    out_mode.add_argument("--verbose", action="store_true",
+                          help="also print Ipopt's own log (print level 5; it is always in the run's ipopt.log)")
     ch = sub.add_parser("check", help="validate a problem and build its NLP without solving")
     ch.add_argument("problem")
     ch.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
@@ -277,12 +280,18 @@ def _phased_warm(run, path: str, allow: bool = False):
     return SolverResult(stored.w, stored.lam_w, stored.lam_g, 0.0, False, "", 0, 0.0)
 
 
+def _console_level(args) -> int:
+    """Ipopt's console print level: 5 with ``--verbose``, else 0 (sinew's progress lines)."""
+    return 5 if getattr(args, "verbose", False) else 0
+
+
 def _solve_phased(args, spec, tmp):
     """The solve of `sinew solve` for a multi-phase problem: from each phase's guess, or
     warm-started from --guess (a run directory of the same problem)."""
     from .run import Run
 
-    run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
+    run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=_console_level(args),
+                    progress=not args.quiet)
     warm = _phased_warm(run, args.guess, args.allow_failed_guess) if args.guess else None
     print(f"solving {spec.name}: {run.summary_text()}", flush=True)
     return run, run.solve(warm=warm), {}
@@ -306,13 +315,14 @@ def _solve_continued(args, spec, tmp):
         print(f"start {k + 1} of {n}: {name}", flush=True)
 
     if not args.guess:
-        return solve_continued(spec, log_dir=tmp, output_file=str(tmp / "ipopt.log"), print_level=0,
+        return solve_continued(spec, log_dir=tmp, output_file=str(tmp / "ipopt.log"), print_level=_console_level(args),
                                progress=not args.quiet, on_build=announce, on_start=start)
     if spec.mesh.refine_from:
         print(f"--guess given: mesh.refine_from {list(spec.mesh.refine_from)} skipped", flush=True)
     if spec.guess.get("starts"):
         print(f"--guess given: guess.starts {list(spec.guess['starts'])} skipped", flush=True)
-    run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=0, progress=not args.quiet)
+    run = Run.build(spec, output_file=str(tmp / "ipopt.log"), print_level=_console_level(args),
+                    progress=not args.quiet)
     guess, warm = _guess(run, args.guess, args.allow_failed_guess)
     announce(run)
     return run, run.solve(guess=guess, warm=warm), {}

@@ -313,7 +313,7 @@ def test_shipped_models_and_problems_from_any_folder(tmp_path):
 def test_json_summary_on_stdout_console_lines_in_the_run_and_exit_codes_in_help(tmp_path):
     """--json: stdout is exactly the run's summary (plus run_dir and exit_code), every other
     line goes to stderr; each run keeps its console lines in sinew.log; --help lists the exit
-    codes."""
+    codes; --verbose adds Ipopt's own log (and excludes --json)."""
     out = sinew("solve", PENDULUM, "--out", tmp_path, "--json")
     assert out.returncode == 0, out.stderr
     info = json.loads(out.stdout)
@@ -328,3 +328,7 @@ def test_json_summary_on_stdout_console_lines_in_the_run_and_exit_codes_in_help(
     assert failed.returncode == 1 and json.loads(failed.stdout)["exit_code"] == 1
     help_text = sinew("--help").stdout
     assert "exit codes:" in help_text and "143 SIGTERM" in help_text
+    verbose = sinew("solve", PENDULUM, "--out", tmp_path, "--quiet", "--verbose")
+    assert verbose.returncode == 0 and "Number of Iterations....: 25" in verbose.stdout  # Ipopt's own log
+    both = sinew("solve", PENDULUM, "--out", tmp_path, "--json", "--verbose")
+    assert both.returncode == 2 and "not allowed with argument" in both.stderr
