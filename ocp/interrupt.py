@@ -17,7 +17,7 @@ from contextlib import contextmanager
 #: the signals sinew handles
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
-_state: dict = {"signal": None, "in_solver": False}
+_state: dict = {"signal": None, "in_solver": False, "swallowed": False}
 
 
 class Interrupted(KeyboardInterrupt):
@@ -35,6 +35,25 @@ def _handler(signum, frame) -> None:
         raise Interrupted(signum)
 
 
+def check() -> None:
+    """Raise :class:`Interrupted` again if the one raised by the handler was swallowed: a signal
+    that lands while Python runs a finalizer or a weakref callback raises there, and Python
+    only reports such an exception (``sys.unraisablehook``) and goes on. Called before each
+    solve and before a run is renamed into place."""
+    if _state["swallowed"]:
+        _state["swallowed"] = False
+        raise Interrupted(_state["signal"])
+
+
+def _unraisable_hook(default):
+    def hook(unraisable) -> None:
+        if isinstance(unraisable.exc_value, Interrupted):  # swallowed: re-raised by check()
+            _state["swallowed"] = True
+            return
+        default(unraisable)
+    return hook
+
+
 def stop_requested() -> bool:
     """Whether a handled signal has arrived (the solver stops at its next iteration)."""
     return _state["signal"] is not None
@@ -50,18 +69,22 @@ def handling():
     """Handle SIGINT and SIGTERM as the module docstring says, for the duration of a command.
     Only the main thread may install signal handlers: called from another thread (the CLI's
     ``main`` run by a thread pool), it leaves the handlers as they are."""
+    import sys
     import threading
 
-    _state.update(signal=None, in_solver=False)
+    _state.update(signal=None, in_solver=False, swallowed=False)
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     previous = {s: signal.signal(s, _handler) for s in SIGNALS}
+    default_hook = sys.unraisablehook
+    sys.unraisablehook = _unraisable_hook(default_hook)
     try:
         yield
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+        sys.unraisablehook = default_hook
 
 
 @contextmanager

@@ -162,6 +162,7 @@ class Solver:
         if self.progress is not None:
             self.progress.reset()
             self.progress.p_value, self.progress.bounds = args["p"], (lbw, ubw)
+        interrupt.check()
         t = time.perf_counter()
         with interrupt.in_solver():
             sol = solver(**args)

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .. import interrupt
 from .sto import write_moco_trajectory, write_sto
 
 
@@ -174,6 +175,7 @@ def fits(nlp, sol) -> bool:
 def move_into_place(tmp: Path, final: Path) -> Path:
     """Rename the filled temporary folder to its run name (atomic on one filesystem), dropping
     its owner file; never over an earlier run."""
+    interrupt.check()  # a signal swallowed while writing: the partial folder is discarded
     (tmp / OWNER_FILE).unlink(missing_ok=True)
     if final.exists():  # never overwrite an earlier run
         final = final.with_name(final.name + "-" + hashlib.sha1(str(tmp).encode()).hexdigest()[:4])

@@ -177,6 +177,29 @@ def test_signal_handling_outside_the_main_thread_leaves_the_handlers_alone():
     assert not errors and signal.getsignal(signal.SIGINT) is before
 
 
+def test_a_signal_swallowed_by_a_weakref_callback_is_raised_again():
+    """A signal landing while Python runs a weakref callback (or a finalizer) raises there, and
+    Python only reports it ("Exception ignored in ...", with a traceback, seen once in the kill
+    test) and goes on. sinew's unraisable hook keeps that quiet and check(), called before each
+    solve and before a run is renamed into place, raises it again."""
+    import os
+    import weakref
+
+    from ocp import interrupt
+
+    class Thing:
+        pass
+
+    with interrupt.handling():
+        thing = Thing()
+        ref = weakref.ref(thing, lambda r: os.kill(os.getpid(), signal.SIGINT))
+        del thing  # the callback runs and the handler raises inside it
+        assert ref() is None and interrupt.received() == signal.SIGINT
+        with pytest.raises(interrupt.Interrupted):
+            interrupt.check()
+        interrupt.check()  # once
+
+
 # ---------------------------------------------------------------- solver failures
 
 
