@@ -85,6 +85,9 @@ def handling():
         for s, h in previous.items():
             signal.signal(s, h)
         sys.unraisablehook = default_hook
+        # a signal handled here is this command's: a later solve in the same process (the
+        # Python API, a test) must not see it and stop at its first iteration
+        _state.update(signal=None, in_solver=False, swallowed=False)
 
 
 @contextmanager

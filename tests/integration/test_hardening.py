@@ -198,6 +198,8 @@ def test_a_signal_swallowed_by_a_weakref_callback_is_raised_again():
         with pytest.raises(interrupt.Interrupted):
             interrupt.check()
         interrupt.check()  # once
+    # the command's signal does not outlive it: a later in-process solve would stop at once
+    assert interrupt.received() is None and not interrupt.stop_requested()
 
 
 # ---------------------------------------------------------------- solver failures
