@@ -9,6 +9,8 @@
 - ``sinew compare COMPARE.yaml [--out DIR] [--dynamic-run RUN_DIR]``: a dynamic problem solved,
   then static optimisation on its motion, side by side (``kind: compare`` files).
 - ``sinew show RUN_DIR``: print a run's summary and regenerate its figures.
+- ``sinew report RUN_DIR``: add ``report.html``, one self-contained page of the run (or study,
+  comparison) to its directory, changing nothing else there (:mod:`ocp.io.report`).
 
 Exit codes: 0 success, 1 solver failure (results still written, marked failed), 2 bad input
 (one message naming the file and key; no traceback; earlier results untouched), 128 + the
@@ -88,6 +90,8 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--quiet", action="store_true", help="no progress lines")
     sh = sub.add_parser("show", help="print a run's summary and regenerate its figures")
     sh.add_argument("run_dir")
+    rp = sub.add_parser("report", help="add report.html (one self-contained page) to a run or study directory")
+    rp.add_argument("run_dir")
     return p
 
 
@@ -556,6 +560,13 @@ def _cmd_show(args) -> int:
     return 0
 
 
+def _cmd_report(args) -> int:
+    from .io.report import write_report
+
+    print(f"report: {write_report(args.run_dir)}")
+    return 0
+
+
 def _cmd_model(args) -> int:
     from .model import load_model
     from .model.inspect import (
@@ -627,7 +638,7 @@ def main(argv: list[str] | None = None) -> int:
                     setattr(args, attr, _problem_file(getattr(args, attr)))
             return {"model": _cmd_model, "solve": _cmd_solve, "check": _cmd_check, "show": _cmd_show,
                     "static": _cmd_static, "compare": _cmd_compare,
-                    "sweep": _cmd_sweep}[args.command](args)
+                    "sweep": _cmd_sweep, "report": _cmd_report}[args.command](args)
         except InputError as exc:
             print(f"sinew: error: {exc}", file=sys.stderr)
             return 2

@@ -234,7 +234,9 @@ class SolverSpec:
         if self.objective_scale != 1.0:
             opts["obj_scaling_factor"] = self.objective_scale
         if self.output_file:
-            opts.update({"output_file": self.output_file, "file_print_level": 5})
+            # appended: one solver's solves (multi-starts, warm-started study points) share the file,
+            # each cut out by ocp.run.LogSlice; Ipopt's default truncates it at every solve
+            opts.update({"output_file": self.output_file, "file_print_level": 5, "file_append": "yes"})
         if mu_init is not None:
             opts.update({"mu_init": mu_init, "bound_push": 1e-6, "bound_frac": 1e-6})
         if warm_start:
