@@ -179,7 +179,7 @@ def _check_static(args, kind: str) -> int:
     from .static.compare import load_compare_spec, static_spec_for
 
     if kind == "compare":
-        spec = load_compare_spec(args.problem, _overrides(args.set))
+        spec = load_compare_spec(args.problem, _overrides(args.set) if overrides is None else overrides)
         dyn = load_spec(spec.dynamic)
         static_spec_for(spec, dyn.model, ".", False, getattr(dyn, "external_loads", None))
         print(f"compare {spec.name} ({spec.file}): dynamic problem {spec.dynamic}, then static optimisation on its "
@@ -340,16 +340,18 @@ def _kind(args) -> str:
     return data.get("kind", "problem") if isinstance(data, dict) else "problem"
 
 
-def _cmd_static(args) -> int:
+def _static(args, overrides: dict | None = None):
     """``sinew static``: static optimisation of a ``kind: static`` file; exit 0 solved, 1 solver
-    failure (results written, marked failed), 2 bad input."""
+    failure (results written, marked failed), 2 bad input. Returns (exit code, run directory,
+    static solution); `overrides` (the Python API's) replace ``args.set``."""
     import time
 
     from .static import load_static_spec
 
     t0 = time.perf_counter()
-    _, sol, _ = _run_static(load_static_spec(args.problem, _overrides(args.set)), args.out, t0)
-    return 0 if sol.success else 1
+    spec = load_static_spec(args.problem, _overrides(args.set) if overrides is None else overrides)
+    _, sol, out = _run_static(spec, args.out, t0)
+    return (0 if sol.success else 1), out, sol
 
 
 def _run_static(spec, out_root, t0: float, compare: bool = False):
@@ -378,9 +380,10 @@ def _run_static(spec, out_root, t0: float, compare: bool = False):
     return problem, sol, out
 
 
-def _cmd_compare(args) -> int:
+def _compare(args, overrides: dict | None = None):
     """``sinew compare``: solve the dynamic problem (or take --dynamic-run), run static optimisation
-    on its motion, write the comparison; exit 0, 1 if either solve failed, 2 bad input."""
+    on its motion, write the comparison; exit 0, 1 if either solve failed, 2 bad input. Returns
+    (exit code, comparison directory or None); `overrides` replace ``args.set``."""
     import time
     from pathlib import Path
 
@@ -388,7 +391,7 @@ def _cmd_compare(args) -> int:
     from .static.compare import load_compare_spec, static_spec_for, write_comparison
 
     t0 = time.perf_counter()
-    spec = load_compare_spec(args.problem, _overrides(args.set))
+    spec = load_compare_spec(args.problem, _overrides(args.set) if overrides is None else overrides)
     dyn_spec = load_spec(spec.dynamic)
     if isinstance(dyn_spec, PhasedSpec):
         raise InputError(f"{spec.file}: dynamic", "a multi-phase problem: compare takes single-phase problems")
@@ -397,11 +400,11 @@ def _cmd_compare(args) -> int:
     if getattr(args, "dynamic_run", None):
         run_dir = Path(args.dynamic_run)
     else:
-        code, run_dir = _solve(argparse.Namespace(problem=spec.dynamic, out=args.out, set=[], guess=None,
-                                                  quiet=args.quiet))
+        code, run_dir, *_ = _solve(argparse.Namespace(problem=spec.dynamic, out=args.out, set=[], guess=None,
+                                                      quiet=args.quiet))
         if code != 0:
             print("the dynamic problem did not converge: no comparison")
-            return 1
+            return 1, None
     t1 = time.perf_counter()
     _, sol, static_run = _run_static(static_spec_for(spec, dyn_spec.model, run_dir, True, loads), args.out, t1,
                                      compare=True)
@@ -410,18 +413,19 @@ def _cmd_compare(args) -> int:
     w = json.loads((out / "summary.json").read_text())["largest_rms_force_difference"]
     print(f"largest RMS difference of F/F0, static vs dynamic: {w['rms_force_difference']:.4f} ({w['muscle']})")
     print(f"comparison: {out}")
-    return 0 if sol.success else 1
+    return (0 if sol.success else 1), out
 
 
-def _cmd_sweep(args) -> int:
-    """``sinew sweep``: exit 0 when every point converged, 1 when some failed (all written)."""
+def _sweep(args, overrides: dict | None = None):
+    """``sinew sweep``: exit 0 when every point converged, 1 when some failed (all written). With
+    `overrides` replace ``args.set``. Returns (exit code, study run directory)."""
     from .study.results import write_figures, write_table
     from .study.runner import check_resume, check_study, new_study_dir, run_study
     from .study.spec import load_study_spec
 
     if args.workers is not None and args.workers < 0:
         raise InputError("--workers", f"expected a number of workers >= 0, got {args.workers}")
-    study = load_study_spec(args.study, _overrides(args.set))
+    study = load_study_spec(args.study, _overrides(args.set) if overrides is None else overrides)
     check_study(study)
     run_dir = check_resume(study, args.resume) if args.resume else new_study_dir(args.out, study)
     kinds = ", ".join(f"{a.column} ({len(a.values)} values, {'NLP parameter' if a.kind == 'parameter' else 'rebuilt'})"
@@ -438,7 +442,19 @@ def _cmd_sweep(args) -> int:
     its = sum(r["iterations"] for r in table)
     print(f"{len(table) - len(failed)} of {len(study.points)} points converged, {len(failed)} failed"
           f"{f', {missing} not solved' if missing else ''}; {its} iterations; table: {run_dir / 'study.csv'}")
-    return 0 if not failed and not missing and not errors else 1
+    return (0 if not failed and not missing and not errors else 1), run_dir
+
+
+def _cmd_static(args) -> int:
+    return _static(args)[0]
+
+
+def _cmd_compare(args) -> int:
+    return _compare(args)[0]
+
+
+def _cmd_sweep(args) -> int:
+    return _sweep(args)[0]
 
 
 def _cmd_solve(args) -> int:
@@ -454,7 +470,7 @@ def _cmd_solve(args) -> int:
 
     stdout = sys.stdout
     with contextlib.redirect_stdout(sys.stderr):
-        code, out = _solve(args)
+        code, out, *_ = _solve(args)
     info = json_.loads((out / "summary.json").read_text())
     print(json_.dumps({**info, "run_dir": str(out), "exit_code": code}, indent=2), file=stdout)
     return code
@@ -479,8 +495,9 @@ class _Tee:
         return getattr(self.streams[0], name)
 
 
-def _solve(args):
-    """``sinew solve`` of an optimal-control problem: (exit code, run directory)."""
+def _solve(args, overrides: dict | None = None):
+    """``sinew solve`` of an optimal-control problem: (exit code, run directory, run, solution).
+    `overrides` (key path → value, as the Python API passes them) replace ``args.set``."""
     import time
 
     from .io.results import discard, new_run_dir, write_run
@@ -488,7 +505,7 @@ def _solve(args):
     from .run import summary
 
     t0 = time.perf_counter()
-    spec = load_spec(args.problem, _overrides(args.set))
+    spec = load_spec(args.problem, _overrides(args.set) if overrides is None else overrides)
     phased = isinstance(spec, PhasedSpec)
     tmp, final = new_run_dir(args.out, spec.name)
     out = None
@@ -504,7 +521,7 @@ def _solve(args):
         out = write_run(tmp, final, run, sol, info)
         times = (f"phases end at {', '.join(f'{s.time[-1]:.4g}' for s in sol.phases)} s" if phased
                  else f"final time {sol.time[-1]:.4g} s")
-        return _report(sol, info, out, times), out
+        return _report(sol, info, out, times), out, run, sol
     except BaseException:
         if out is None:  # not yet renamed into place
             discard(tmp)

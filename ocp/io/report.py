@@ -206,10 +206,12 @@ def _study_rows(folder: Path) -> list[dict]:
         rows = list(csv.DictReader(f))
 
     def num(v):
-        try:
-            return float(v) if v not in ("",) else v
-        except ValueError:
-            return v
+        for kind in (int, float):
+            try:
+                return kind(v)
+            except ValueError:
+                pass
+        return v
     return [{k: num(v) for k, v in r.items()} for r in rows]
 
 
