@@ -293,6 +293,10 @@ def test_compare_writes_the_static_vs_dynamic_report(tmp_path, capsys):
     # rigid tendons, the model's activation time constants: close, not equal
     assert 0 < info["largest_rms_force_difference"]["rms_force_difference"] < 0.05
     assert (run / "report.md").is_file() and (run / "figures" / "forces.png").is_file()
+    assert main(["report", str(run)]) == 0  # the page of a comparison: its per-muscle table
+    page = (run / "report.html").read_text()
+    assert "sinew compare: cmp" in page and "<h3>per_muscle</h3>" in page and "rms_force_difference" in page
+    assert "<td>flexor</td>" in page and 'src="data:image/png' in page
     assert main(["compare", str(path), "--out", str(tmp_path / "out2"), "--dynamic-run", info["dynamic_run"]]) == 0
     assert not (tmp_path / "out2" / "swing").exists()  # no second dynamic solve
     compare["static"]["static"]["exponnent"] = 2
