@@ -22,11 +22,19 @@ import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .errors import InputError, suggest
+
+if TYPE_CHECKING:  # imported lazily at run time: `import ocp` stays light
+    from matplotlib.figure import Figure
+
+    from .problem.phases import PhasedSpec
+    from .problem.spec import ProblemSpec
+    from .run import Run
+    from .trajectory import Solution
 
 __all__ = ["ProblemFile", "Result", "load_problem", "load_run"]
 
@@ -106,7 +114,7 @@ class ProblemFile:
         """Override a key path (checked when the problem is next read)."""
         self.overrides[key] = value
 
-    def spec(self):
+    def spec(self) -> ProblemSpec | PhasedSpec:
         """The validated problem specification (``kind: problem``): a ProblemSpec or PhasedSpec."""
         from .problem.phases import load_spec
 
@@ -151,7 +159,7 @@ class ProblemFile:
             raise RuntimeError(f"{self.path}: the dynamic problem did not converge, so there is no comparison")
         return load_run(folder)
 
-    def _solve_in_memory(self, guess, quiet: bool, allow_failed_guess: bool) -> Result:
+    def _solve_in_memory(self, guess: Result | None, quiet: bool, allow_failed_guess: bool) -> Result:
         from .io.results import fits
         from .problem.phases import PhasedSpec
         from .run import Run, solve_continued, summary
@@ -191,8 +199,8 @@ class Result:
     kind: str
     summary: dict
     run_dir: Path | None = None
-    solution: Any = None  # ocp.trajectory.Solution
-    run: Any = None  # ocp.run.Run, for a result solved in this process
+    solution: Solution | None = None  # the trajectory (sealed when the solve failed)
+    run: Run | None = None  # the built problem, for a result solved in this process
     _columns: dict | None = field(default=None, repr=False)
 
     @property
@@ -275,7 +283,7 @@ class Result:
             raise ValueError(f"times must lie in [{t[0]:g}, {t[-1]:g}] s, got [{times.min():g}, {times.max():g}]")
         return np.interp(times, t, v)
 
-    def plot(self, names: list[str], path: str | Path | None = None, ax=None, failed_ok: bool = False):
+    def plot(self, names: list[str], path: str | Path | None = None, ax=None, failed_ok: bool = False) -> Figure:
         """Draw quantities against time (one line each) on `ax` (default: a new figure); saved
         to `path` when given. Returns the matplotlib Figure."""
         from .analysis.plots import pyplot
