@@ -202,6 +202,42 @@ def test_a_signal_swallowed_by_a_weakref_callback_is_raised_again():
     assert interrupt.received() is None and not interrupt.stop_requested()
 
 
+def test_sigint_inside_a_study_point_leaves_it_unsolved_and_resume_solves_it(tmp_path, monkeypatch, capsys):
+    """An in-process sweep (--workers 0) hit by a real SIGINT inside the second point's Ipopt
+    iterations: Ipopt stops at its next iteration, the sweep stops with exit 130, the first
+    point stays written, the second is not written at all (so it is not taken for a failed
+    point), and --resume solves it. The signal is sent from Ipopt's own iteration callback once
+    the first point's folder exists, so it lands inside the second point's solve every time."""
+    from ocp import solver
+    from ocp.cli import main
+
+    study = ROOT / "problems/studies/pendulum_mass.yaml"
+    args = ["sweep", str(study), "--out", str(tmp_path), "--workers", "0", "--quiet",
+            "--set", "parameters={goals.effort.weight: [0.05, 0.1, 0.2]}"]
+    sent = []
+    original = solver.StopCheck.eval
+
+    def eval_(self, arg):
+        if not sent and list(tmp_path.glob("pendulum_mass/*/points/0000/summary.json")):
+            sent.append(os.getpid())
+            os.kill(os.getpid(), signal.SIGINT)
+        return original(self, arg)
+
+    monkeypatch.setattr(solver.StopCheck, "eval", eval_)
+    assert main(args) == 130
+    assert sent
+    (run_dir,) = (tmp_path / "pendulum_mass").iterdir()
+    assert sorted(p.name for p in (run_dir / "points").iterdir()) == ["0000"]  # no partial, no failed point
+    assert json.loads((run_dir / "points/0000/summary.json").read_text())["status"] == "success"
+    assert "sweep --resume" in capsys.readouterr().err
+    monkeypatch.setattr(solver.StopCheck, "eval", original)
+    assert main(["sweep", str(study), "--resume", str(run_dir), "--workers", "0", "--quiet",
+                 "--set", "parameters={goals.effort.weight: [0.05, 0.1, 0.2]}"]) == 0
+    assert sorted(p.name for p in (run_dir / "points").iterdir()) == ["0000", "0001", "0002"]
+    assert all(json.loads((run_dir / f"points/{k:04d}/summary.json").read_text())["status"] == "success"
+               for k in range(3))
+
+
 # ---------------------------------------------------------------- solver failures
 
 
