@@ -25,6 +25,9 @@ from ..errors import InputError
 #: the file name of the page in the run directory
 REPORT_FILE = "report.html"
 
+#: logs named in the convergence plot's legend (a study may have hundreds; all are drawn)
+MAX_LEGEND = 12
+
 #: Ipopt's iteration line: iter (with 'r' in restoration), objective, inf_pr, inf_du, lg(mu), ...
 _ITER = re.compile(r"^\s*(\d+)r?\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+|-)\s+")
 
@@ -95,7 +98,8 @@ def convergence_svg(series: dict[str, list[tuple[int, float, float]]], width: in
     def xy(i, v):
         return left + w * i / x_max, top + h * (hi - math.log10(v)) / (hi - lo)
 
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height + 20 * len(series)}" '
+    legend = min(len(series), MAX_LEGEND)
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height + 20 * (legend + 1)}" '
              f'role="img" aria-label="Ipopt convergence">',
              f'<rect x="{left}" y="{top}" width="{w}" height="{h}" fill="none" stroke="#999"/>']
     for e in range(lo, hi + 1):
@@ -113,10 +117,14 @@ def convergence_svg(series: dict[str, list[tuple[int, float, float]]], width: in
             pts = " ".join("%.1f,%.1f" % xy(r[0], r[col]) for r in rows if r[col] > 0)
             if pts:
                 parts.append(f'<polyline fill="none" stroke="{c}" stroke-width="1.5"{dash} points="{pts}"/>')
-        y = height + 20 * n + 5
-        parts.append(f'<line x1="{left}" x2="{left + 30}" y1="{y}" y2="{y}" stroke="{c}" stroke-width="2"/>'
-                     f'<text x="{left + 36}" y="{y + 4}" font-size="12">{html.escape(name)}: primal (solid), '
-                     f'dual (dashed) infeasibility</text>')
+        if n < legend:
+            y = height + 20 * n + 5
+            parts.append(f'<line x1="{left}" x2="{left + 30}" y1="{y}" y2="{y}" stroke="{c}" stroke-width="2"/>'
+                         f'<text x="{left + 36}" y="{y + 4}" font-size="12">{html.escape(name)}: primal (solid), '
+                         f'dual (dashed) infeasibility</text>')
+    if len(series) > legend:
+        parts.append(f'<text x="{left}" y="{height + 20 * legend + 9}" font-size="12">… and {len(series) - legend} '
+                     f'more logs (colours repeat)</text>')
     parts.append("</svg>")
     return "".join(parts)
 

@@ -105,6 +105,8 @@ def test_ipopt_iterations_reads_restoration_lines_and_several_solves(tmp_path):
     svg = convergence_svg({"ipopt.log": ipopt_iterations(log)})
     assert svg.startswith("<svg") and svg.count("<polyline") == 2
     assert "No Ipopt iterations" in convergence_svg({})
+    many = convergence_svg({f"points/{k:04d}/ipopt.log": ipopt_iterations(log) for k in range(30)})
+    assert many.count("<polyline") == 60 and many.count("infeasibility</text>") == 12 and "and 18 more logs" in many
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium (apt-get install chromium; .ci/run installs it)")
