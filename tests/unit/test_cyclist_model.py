@@ -1,0 +1,87 @@
+"""models/cyclist2d (the pedalling issue's rider, models/cyclist2d/README.md): the shipped .osim
+is what make_model.py writes, it loads with the rider's and crank's mass, and its two closed
+chains (cleat on pedal, x and y) can be assembled over a whole revolution with the knee angles
+the README states."""
+from __future__ import annotations
+
+import importlib.util
+import warnings
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+FOLDER = ROOT / "models/cyclist2d"
+ANKLE = -0.2  # rad, held in the assembly
+
+
+@pytest.fixture(scope="module")
+def skeleton():
+    from ocp.model import load_model
+    from ocp.model.skeleton import Skeleton
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return Skeleton(load_model(FOLDER / "cyclist2d.osim"))
+
+
+def test_shipped_model_is_what_the_script_writes(tmp_path):
+    spec = importlib.util.spec_from_file_location("make_model", FOLDER / "make_model.py")
+    make = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make)
+    out = tmp_path / "cyclist2d.osim"
+    make.build(**make.DEFAULTS).write(out, encoding="UTF-8", xml_declaration=True)
+    assert out.read_bytes() == (FOLDER / "cyclist2d.osim").read_bytes()
+
+
+def test_model_mass_points_and_coordinates(skeleton):
+    spec = skeleton.spec
+    assert sum(b.mass for b in spec.bodies) == pytest.approx(62.0 + 1.0, abs=0.01)
+    assert list(skeleton.coordinate_names) == ["hip_flexion_l", "knee_angle_l", "ankle_angle_l", "hip_flexion_r",
+                                               "knee_angle_r", "ankle_angle_r", "crank_angle"]
+    q = np.zeros(7)
+    q[6] = -np.pi / 2  # bottom dead centre of the right pedal
+    assert np.allclose(np.array(skeleton.frame_position("pedal_r")(q)).ravel()[:2], [0.0, -0.17], atol=1e-12)
+    assert np.allclose(np.array(skeleton.frame_position("pedal_l")(q)).ravel()[:2], [0.0, 0.17], atol=1e-12)
+    assert len([m for m in spec.muscles]) == 18 and not spec.contact_spheres
+
+
+def _assemble(skeleton, side: str, crank: float, x0):
+    names = list(skeleton.coordinate_names)
+    idx = [names.index(f"{j}_{side}") for j in ("hip_flexion", "knee_angle", "ankle_angle")]
+    x = ca.SX.sym("x", 3)
+    q = ca.SX.zeros(7)
+    for k, i in enumerate(idx):
+        q[i] = x[k]
+    q[6] = crank
+    gap = skeleton.frame_position(f"cleat_{side}")(q)[:2] - skeleton.frame_position(f"pedal_{side}")(q)[:2]
+    solver = ca.nlpsol("assemble", "ipopt", {"x": x, "f": (x[2] - ANKLE) ** 2, "g": gap},
+                       {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12})
+    lo = [skeleton.spec.coordinates[i].range[0] for i in idx]
+    hi = [skeleton.spec.coordinates[i].range[1] for i in idx]
+    r = solver(x0=x0, lbg=0, ubg=0, lbx=lo, ubx=hi)
+    assert solver.stats()["success"], solver.stats()["return_status"]
+    return np.array(r["x"]).ravel(), float(np.abs(np.array(r["g"])).max())
+
+
+def test_both_chains_close_over_a_revolution_with_the_documented_knee_angles(skeleton):
+    angles = {}
+    for side in "rl":
+        x0 = [1.0, -1.0, ANKLE]
+        for deg in range(0, 360, 30):  # forward pedalling: the crank angle decreases
+            crank = -np.deg2rad(deg)
+            x, gap = _assemble(skeleton, side, crank, x0)
+            assert gap < 1e-10
+            assert x[2] == pytest.approx(ANKLE, abs=1e-6)  # the ankle held: hip and knee close the loop
+            angles[side, deg] = np.degrees(x)
+            x0 = x
+    knee = {deg: -angles["r", deg][1] for deg in range(0, 360, 30)}
+    assert 20.0 <= min(knee[60], knee[90], knee[120]) and max(knee[60], knee[90]) <= 40.0  # around BDC (90)
+    assert 28.0 <= knee[90] <= 35.0
+    assert max(knee.values()) > 100.0  # near top dead centre
+    hip = [angles["r", deg][0] for deg in range(0, 360, 30)]
+    assert 35.0 < min(hip) and max(hip) < 110.0
+    for deg in range(0, 360, 30):  # the left leg is the right one half a revolution later
+        assert np.allclose(angles["l", deg], angles["r", (deg + 180) % 360], atol=1e-4)
