@@ -2,7 +2,7 @@
 
 Every import of an ``ocp`` module, at module level or inside a function, is an edge. The
 modules are ordered in layers, spec → model → problem → NLP → solver → solution → results →
-CLI; a module may import its own layer and those below, never one above.
+CLI and the Python API; a module may import its own layer and those below, never one above.
 """
 from __future__ import annotations
 
@@ -33,8 +33,13 @@ LAYERS = [
     ("results", ("ocp.io", "ocp.io.results")),
     ("static", ("ocp.static",)),
     ("study", ("ocp.study",)),
-    ("cli", ("ocp.cli", "ocp.__main__")),
+    ("cli", ("ocp.cli", "ocp.__main__", "ocp.api")),
 ]
+
+#: imports that are not edges: the package root re-exports the Python API lazily (PEP 562
+#: ``__getattr__``, on first use of ``ocp.load_problem`` and the rest), so ``import ocp`` loads
+#: nothing above the base layer
+LAZY_EXPORTS = {("ocp", "ocp.api")}
 
 
 def _modules() -> dict[str, Path]:
@@ -62,7 +67,7 @@ def _graph() -> dict[str, set[str]]:
                     deps.add(full if full in mods else target)
             elif isinstance(node, ast.Import):
                 deps.update(a.name for a in node.names)
-        graph[name] = {d for d in deps if d in mods and d != name}
+        graph[name] = {d for d in deps if d in mods and d != name and (name, d) not in LAZY_EXPORTS}
     return graph
 
 
