@@ -54,8 +54,8 @@ def run_sinew(out: Path, tolerance: float, extra: list[str] = ()) -> dict:
             "objective": info["objective"], "status": info["status"], "time": t, "activations": acts}
 
 
-def run_moco(tolerance: float) -> dict:
-    request = {"model": str(ROOT / "models/opensim/gait10dof18musc.osim"),
+def run_moco(tolerance: float, guess_activation: float | None = None) -> dict:
+    request = {"guess_activation": guess_activation, "model": str(ROOT / "models/opensim/gait10dof18musc.osim"),
                "coordinates": str(DATA / "subject01_walk_IK.mot"), "external_loads": str(DATA / "subject01_walk_grf.xml"),
                "lowpass_hz": 6.0, "time": [0.6, 1.9], "mesh_interval": 0.02, "reserve_optimal_force": 1.0,
                "tolerance": tolerance}
@@ -74,10 +74,15 @@ def main() -> None:
     ap.add_argument("--tolerance", type=float, default=1e-3)
     ap.add_argument("--sinew-set", action="append", default=[], metavar="KEY.PATH=VALUE",
                     help="also set this in sinew's problem (e.g. a muscle property as a parameter)")
+    ap.add_argument("--same-guess", action="store_true",
+                    help="also time each tool from the other's default guess (DECISIONS.md: the same-guess ratio)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:  # the first run fills the compile cache (compile: true)
         first = run_sinew(Path(tmp), args.tolerance, args.sinew_set)
         sinew = run_sinew(Path(tmp), args.tolerance, args.sinew_set)
+        if args.same_guess:  # Moco's guess: activations and excitations at their bounds' midpoint 0.505
+            sinew_moco_guess = run_sinew(Path(tmp), args.tolerance, [
+                *args.sinew_set, 'guess.values={"/muscle/.*/activation": 0.505, "/control/.*/excitation": 0.505}'])
     print(f"sinew's first run (compiling its derivatives if the cache is empty): {first['wall_time_s']:.2f} s")
     moco = run_moco(args.tolerance)
     t = np.asarray(moco["time"])
@@ -88,16 +93,26 @@ def main() -> None:
         machine["cpu"] = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if "model name" in line)
     except (OSError, StopIteration):
         pass
-    rows = [{"tool": "sinew (walk_inverse.yaml)", **{k: v for k, v in sinew.items() if k not in ("time", "activations")}},
-            {"tool": "MocoInverse", **{k: v for k, v in moco.items() if k not in ("time", "activations")}}]
+    def row(tool, r):
+        return {"tool": tool, **{k: v for k, v in r.items() if k not in ("time", "activations")}}
+
+    rows = [row("sinew (walk_inverse.yaml), its own guess (activations 0.05)", sinew),
+            row("MocoInverse, its own guess (0.505)", moco)]
+    if args.same_guess:
+        moco_sinew_guess = run_moco(args.tolerance, guess_activation=0.05)
+        rows += [row("sinew from Moco's guess (0.505)", sinew_moco_guess),
+                 row("MocoStudy of MocoInverse from sinew's guess (0.05)", moco_sinew_guess)]
     print(f"machine: {machine}")
     print("| tool | timed wall s | process s | iterations | objective | status |")
     print("|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['tool']} | {r['wall_time_s']:.2f} | {r['process_s']:.2f} | {r['iterations']} | "
               f"{r['objective']:.6g} | {r['status']} |")
-    print(f"speed-up (timed): {moco['wall_time_s'] / sinew['wall_time_s']:.1f}x; largest RMS activation difference "
-          f"{max(rms.values()):.4f} ({max(rms, key=rms.get)})")
+    print(f"speed-up (timed), each from its own guess: {moco['wall_time_s'] / sinew['wall_time_s']:.1f}x; largest RMS "
+          f"activation difference {max(rms.values()):.4f} ({max(rms, key=rms.get)})")
+    if args.same_guess:
+        print(f"same guess, Moco's (0.505): {moco['wall_time_s'] / sinew_moco_guess['wall_time_s']:.1f}x; "
+              f"same guess, sinew's (0.05): {moco_sinew_guess['wall_time_s'] / sinew['wall_time_s']:.1f}x")
     Path(args.out).write_text(json.dumps({"machine": machine, "rows": rows, "rms_activation_difference": rms}, indent=2))
     print(f"written: {args.out}")
 
