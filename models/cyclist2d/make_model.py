@@ -112,6 +112,52 @@ def build(saddle_height: float, setback: float, pelvis_tilt: float, trunk_lean: 
     return tree
 
 
+def assemble(skeleton, side: str, crank: float, ankle: float, x0=(1.0, -1.0, -0.2)):
+    """(hip, knee, ankle) of one leg (rad) holding its cleat on its pedal at this crank angle,
+    with the ankle as near `ankle` as the closure allows, and the largest gap (m). `skeleton`
+    is an :class:`ocp.model.skeleton.Skeleton` of this model."""
+    import casadi as ca
+    import numpy as np
+
+    names = list(skeleton.coordinate_names)
+    idx = [names.index(f"{j}_{side}") for j in ("hip_flexion", "knee_angle", "ankle_angle")]
+    x = ca.SX.sym("x", 3)
+    q = ca.SX.zeros(len(names))
+    for k, i in enumerate(idx):
+        q[i] = x[k]
+    q[names.index("crank_angle")] = crank
+    gap = skeleton.frame_position(f"cleat_{side}")(q)[:2] - skeleton.frame_position(f"pedal_{side}")(q)[:2]
+    solver = ca.nlpsol("assemble", "ipopt", {"x": x, "f": (x[2] - ankle) ** 2, "g": gap},
+                       {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12})
+    r = solver(x0=list(x0), lbg=0, ubg=0, lbx=[skeleton.spec.coordinates[i].range[0] for i in idx],
+               ubx=[skeleton.spec.coordinates[i].range[1] for i in idx])
+    if not solver.stats()["success"]:
+        raise RuntimeError(f"cannot assemble the {side} leg at crank angle {crank:.4g} rad: "
+                           f"{solver.stats()['return_status']}")
+    return np.array(r["x"]).ravel(), float(np.abs(np.array(r["g"])).max())
+
+
+def write_guess(skeleton, path: str | Path, cadence_rpm: float, points: int = 61, ankle: float = -0.2) -> None:
+    """A guess table for one forward revolution at a constant cadence (rpm): the crank from 0
+    to -2 pi, each leg assembled on its pedal (:func:`assemble`), coordinates in rad."""
+    import numpy as np
+
+    from ocp.io.sto import write_sto
+
+    period = 60.0 / cadence_rpm
+    time = np.linspace(0.0, period, points)
+    crank = -2 * np.pi * time / period
+    columns = {name: np.zeros(points) for name in skeleton.coordinate_names}
+    columns["crank_angle"] = crank
+    for side in "rl":
+        x = (1.0, -1.0, ankle)
+        for k, c in enumerate(crank):
+            x, _ = assemble(skeleton, side, float(c), ankle, x)
+            for j, joint in enumerate(("hip_flexion", "knee_angle", "ankle_angle")):
+                columns[f"{joint}_{side}"][k] = x[j]
+    write_sto(path, time, columns, name=f"cyclist2d guess, {cadence_rpm:g} rpm")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     for key, value in DEFAULTS.items():

@@ -8,13 +8,19 @@ import importlib.util
 import warnings
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 FOLDER = ROOT / "models/cyclist2d"
 ANKLE = -0.2  # rad, held in the assembly
+
+
+def _make():
+    spec = importlib.util.spec_from_file_location("make_model", FOLDER / "make_model.py")
+    make = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make)
+    return make
 
 
 @pytest.fixture(scope="module")
@@ -28,9 +34,7 @@ def skeleton():
 
 
 def test_shipped_model_is_what_the_script_writes(tmp_path):
-    spec = importlib.util.spec_from_file_location("make_model", FOLDER / "make_model.py")
-    make = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(make)
+    make = _make()
     out = tmp_path / "cyclist2d.osim"
     make.build(**make.DEFAULTS).write(out, encoding="UTF-8", xml_declaration=True)
     assert out.read_bytes() == (FOLDER / "cyclist2d.osim").read_bytes()
@@ -48,31 +52,14 @@ def test_model_mass_points_and_coordinates(skeleton):
     assert len([m for m in spec.muscles]) == 18 and not spec.contact_spheres
 
 
-def _assemble(skeleton, side: str, crank: float, x0):
-    names = list(skeleton.coordinate_names)
-    idx = [names.index(f"{j}_{side}") for j in ("hip_flexion", "knee_angle", "ankle_angle")]
-    x = ca.SX.sym("x", 3)
-    q = ca.SX.zeros(7)
-    for k, i in enumerate(idx):
-        q[i] = x[k]
-    q[6] = crank
-    gap = skeleton.frame_position(f"cleat_{side}")(q)[:2] - skeleton.frame_position(f"pedal_{side}")(q)[:2]
-    solver = ca.nlpsol("assemble", "ipopt", {"x": x, "f": (x[2] - ANKLE) ** 2, "g": gap},
-                       {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12})
-    lo = [skeleton.spec.coordinates[i].range[0] for i in idx]
-    hi = [skeleton.spec.coordinates[i].range[1] for i in idx]
-    r = solver(x0=x0, lbg=0, ubg=0, lbx=lo, ubx=hi)
-    assert solver.stats()["success"], solver.stats()["return_status"]
-    return np.array(r["x"]).ravel(), float(np.abs(np.array(r["g"])).max())
-
-
 def test_both_chains_close_over_a_revolution_with_the_documented_knee_angles(skeleton):
+    make = _make()
     angles = {}
     for side in "rl":
         x0 = [1.0, -1.0, ANKLE]
         for deg in range(0, 360, 30):  # forward pedalling: the crank angle decreases
             crank = -np.deg2rad(deg)
-            x, gap = _assemble(skeleton, side, crank, x0)
+            x, gap = make.assemble(skeleton, side, crank, ANKLE, x0)
             assert gap < 1e-10
             assert x[2] == pytest.approx(ANKLE, abs=1e-6)  # the ankle held: hip and knee close the loop
             angles[side, deg] = np.degrees(x)
