@@ -45,7 +45,8 @@ inverse.set_convergence_tolerance(req["tolerance"])
 inverse.set_constraint_tolerance(req["tolerance"])
 if req.get("guess_activation") is None:
     t0 = time.perf_counter()
-    solution = inverse.solve().getMocoSolution()
+    result = inverse.solve()  # kept: getMocoSolution() returns a reference into it
+    solution = result.getMocoSolution()
     wall = time.perf_counter() - t0
 else:
     study = inverse.initialize()
