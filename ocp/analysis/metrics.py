@@ -14,12 +14,21 @@ A problem names its metric sets with ``metrics: [jump]`` (see :data:`METRIC_SETS
   Bhargava et al. 2004 with basal rate, ocp/model/metabolics.py) and
   ``average_metabolic_rate_w_per_kg``.
 * ``joint_loads``: ``peak_<joint>_joint_reaction_bw`` for every joint.
+* ``pedal`` (a model with a ``crank_angle`` coordinate, the load a damper on it,
+  ``dynamics.passive``): ``cadence_rpm`` (|Δ crank angle| / 2π per minute), ``mean_power_w``
+  (the power the crank damper takes, averaged over the duration), ``loop_closure_error_m`` (the
+  largest loop gap at any grid point), ``energy_balance_error`` (|muscle work − damper work −
+  Δ mechanical energy| / damper work; the muscles' work is ∫ Σ F·(−dl/dt), so a closure that
+  drifts or a non-conservative path shows here), ``cost_per_time`` (objective / duration) and
+  ``peak_muscle_force_over_f0``.
 """
 from __future__ import annotations
 
 import re
 
 import numpy as np
+
+from ..errors import InputError
 
 #: a foot is in stance while its vertical ground reaction exceeds this (N)
 STANCE_THRESHOLD_N = 20.0
@@ -167,7 +176,44 @@ def joint_load_metrics(run, sol) -> dict:
             for j in run.problem.model.skeleton.spec.joints}
 
 
-METRIC_SETS = {"jump": jump_metrics, "gait": gait_metrics, "joint_loads": joint_load_metrics}
+def _integral(time: np.ndarray, values: np.ndarray) -> float:
+    return float(np.sum(0.5 * np.diff(time) * (values[1:] + values[:-1])))
+
+
+def pedal_metrics(run, sol) -> dict:
+    """A pedalling solution: cadence, power into the crank load, loop drift, energy balance."""
+    model, sk = run.problem.model, run.problem.model.skeleton
+    if "crank_angle" not in sk.coordinate_names:
+        raise InputError(f"{run.problem.spec.file}: metrics", "the pedal metrics need a 'crank_angle' coordinate")
+    t = sol.time
+    duration = float(t[-1] - t[0])
+    crank, omega = sol.get("/q/crank_angle"), sol.get("/qdot/crank_angle")
+    values = getattr(sol, "parameters", None) or {}
+    load = 0.0
+    for ps in run.problem.spec.passive:
+        c = values.get(f"passive/{ps.coordinate}/damping", ps.damping)
+        load += _integral(t, c * sol.get(f"/qdot/{ps.coordinate}") ** 2)  # J dissipated by the dampers
+    forces, speeds = output_along(run, sol, "muscle_forces"), output_along(run, sol, "muscle_tendon_speeds")
+    muscle = _integral(t, np.sum(-forces * speeds, axis=0))  # J done by the muscles (shortening +)
+    q = np.array([sol.get(f"/q/{c}") for c in sk.coordinate_names])
+    v = np.array([sol.get(f"/qdot/{c}") for c in sk.coordinate_names])
+    energy = sk.energy
+    e0, e1 = (sum(float(x) for x in energy(q[:, k], v[:, k])) for k in (0, -1))
+    gaps = [output_along(run, sol, f"loop/{lp.name}/gap") for lp in run.problem.spec.loops]
+    out = {"cadence_rpm": float(abs(crank[-1] - crank[0]) / (2 * np.pi) / duration * 60.0),
+           "mean_power_w": load / duration,
+           "loop_closure_error_m": float(max((np.abs(g).max() for g in gaps), default=0.0)),
+           "energy_balance_error": abs(muscle - load - (e1 - e0)) / load if load > 0 else float("nan"),
+           "cost_per_time": float(sol.objective) / duration,
+           "mean_crank_speed_rad_per_s": _integral(t, omega) / duration}
+    muscles = getattr(model, "muscles", None)
+    if muscles is not None:
+        out["peak_muscle_force_over_f0"] = {
+            m: float(np.max(output_along(run, sol, f"muscle/{m}/norm_tendon_force"))) for m in muscles.names}
+    return out
+
+
+METRIC_SETS = {"jump": jump_metrics, "gait": gait_metrics, "joint_loads": joint_load_metrics, "pedal": pedal_metrics}
 
 
 def task_metrics(run, sol) -> dict:

@@ -62,7 +62,9 @@ class LoopClosures(Base):
     def equations(self, s: System) -> Equations:
         eq = Equations()
         for lp, (pos, vel, acc) in zip(self.loops, self._gaps):
-            eq.path.append((f"loop {lp.name} acceleration closure", f"loop_{lp.name}_acc", acc, 0.0, 0.0))
+            alpha = lp.baumgarte
+            closure = acc + 2 * alpha * vel + alpha ** 2 * pos if alpha else acc
+            eq.path.append((f"loop {lp.name} acceleration closure", f"loop_{lp.name}_acc", closure, 0.0, 0.0))
             eq.initial.append((f"loop {lp.name} closure", f"loop_{lp.name}_pv", ca.vertcat(pos, vel), 0.0, 0.0))
         return eq
 

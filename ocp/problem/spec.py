@@ -30,7 +30,7 @@ KINDS = ("problem", "static", "compare", "study")
 #: the CLI command that runs each kind of file
 COMMANDS = {"problem": "solve", "static": "static", "compare": "compare", "study": "sweep"}
 #: task metric sets for summary.json (``metrics: [jump]``; ocp/analysis/metrics.py)
-METRIC_SETS = ("jump", "gait", "joint_loads")
+METRIC_SETS = ("jump", "gait", "joint_loads", "pedal")
 
 
 @dataclass(frozen=True)
@@ -64,6 +64,10 @@ class LoopSpec:
     point_b: str
     directions: tuple[int, ...] = (0, 1, 2)
     where: str = ""
+    #: Baumgarte rate α (1/s): the path constraint is a + 2α v + α² p = 0 (acceleration,
+    #: velocity and position gaps), so a drifting closure is pulled back with time constant 1/α
+    #: instead of drifting on; 0 keeps the pure acceleration-level closure
+    baumgarte: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -421,14 +425,17 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
     loops = []
     for lname, lp in _named(r, dyn.get("loops", {}) or {}, "dynamics.loops").items():
         key = f"dynamics.loops.{lname}"
-        lp = r.mapping(lp, key, ("point_a", "point_b", "directions"), required=("point_a", "point_b"))
+        lp = r.mapping(lp, key, ("point_a", "point_b", "directions", "baumgarte"), required=("point_a", "point_b"))
         dirs = lp.get("directions", [0, 1, 2])
         if not isinstance(dirs, list) or not dirs or any(d not in (0, 1, 2) for d in dirs) or len(set(dirs)) != len(dirs):
             r.fail(f"{key}.directions", f"expected distinct axes among 0, 1, 2 (x, y, z), got {describe(dirs)}")
         if dyn.get("mode", "implicit") != "implicit":
             r.fail(key, "loop constraints need implicit dynamics (dynamics.mode: implicit)")
+        alpha = lp.get("baumgarte", 0.0)
+        if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not 0.0 <= alpha < float("inf"):
+            r.fail(f"{key}.baumgarte", f"expected a rate >= 0 (1/s), got {describe(alpha)}")
         loops.append(LoopSpec(r.name(lname, key), r.name(lp["point_a"], f"{key}.point_a"),
-                              r.name(lp["point_b"], f"{key}.point_b"), tuple(dirs), r.where(key)))
+                              r.name(lp["point_b"], f"{key}.point_b"), tuple(dirs), r.where(key), float(alpha)))
     muscles = None
     if dyn.get("muscles") not in (None, False):
         mo = r.mapping({} if dyn["muscles"] is True else dyn["muscles"], "dynamics.muscles",
