@@ -1,6 +1,6 @@
 """The gallery (examples/*.py, one script per shipped task): each runs as a user would run it,
-from an empty folder, and leaves what it says it writes. The jump, walking and static-vs-dynamic
-scripts (about 25-30 s each) are slow tests."""
+from an empty folder, and leaves what it says it writes. The jump, walking, static-vs-dynamic and
+pedalling scripts (about 25-30 s each) are slow tests."""
 from __future__ import annotations
 
 import os
@@ -12,14 +12,15 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
-SLOW = {"squat_jump.py", "walking_tracking.py", "static_vs_dynamic.py"}
+SLOW = {"squat_jump.py", "walking_tracking.py", "static_vs_dynamic.py", "pedalling.py"}
 #: what each script leaves in its folder (glob patterns), beside what it prints
 WRITES = {"pendulum_swing_up.py": ["pendulum_swing_up.png"], "arm_reach.py": ["arm_reach_activations.png"],
           "squat_to_stand.py": ["results/squat_to_stand_torque/*/report.html"],
           "squat_jump.py": ["results/squat_jump_2d/*/report.html"], "walking_tracking.py": ["walking_angles.png"],
           "static_optimisation.py": ["results/walk_static/*/activations.sto"],
           "parameter_study.py": ["results/pendulum_mass/*/study.csv"],
-          "static_vs_dynamic.py": ["results/walk_static_vs_dynamic/*/report.html"]}
+          "static_vs_dynamic.py": ["results/walk_static_vs_dynamic/*/report.html"],
+          "pedalling.py": ["pedalling_activations.png"]}
 
 
 def test_every_example_is_listed():
