@@ -78,3 +78,20 @@ def test_without_stabilisation_the_feet_drift_off_the_pedals():
     run, sol, info = _solve({**COARSE, "dynamics.loops.right.baumgarte": 0.0, "dynamics.loops.left.baumgarte": 0.0})
     assert sol.success, sol.status
     assert info["metrics"]["loop_closure_error_m"] > 1e-4
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", ["activation", "effort"])
+def test_activation_and_effort_variants(variant):
+    """The issue's other objectives, ∫Σa² and ∫Σe², as shipped (extends steady_90rpm.yaml).
+    Measured 2026-12-22: 24 and 20 iterations on 80 intervals, objectives 0.2820 and 0.2654,
+    266.7 W, loop gap 6e-7 m, energy balance 2e-6 and 4e-5; vasti peak 0.42 and 0.39 F0 (the
+    stress optimum: 0.29), soleus 0.12 (0.25)."""
+    spec = load_problem_spec(ROOT / f"problems/pedal/steady_90rpm_{variant}.yaml", {"solver.print_level": 0})
+    run, sol, _ = solve_continued(spec, print_level=0)
+    assert sol.success, sol.status
+    m = summary(run, sol, 0.0)["metrics"]
+    assert sol.objective_terms["stress"] == 0.0 and sol.objective == pytest.approx(
+        {"activation": 0.2820, "effort": 0.2654}[variant], rel=0.03)
+    assert m["loop_closure_error_m"] < 2e-6 and m["energy_balance_error"] < 1e-4
+    assert 265.0 <= m["mean_power_w"] < 290.0

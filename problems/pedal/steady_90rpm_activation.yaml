@@ -1,0 +1,12 @@
+# Objective: the steady 90 rpm revolution of steady_90rpm.yaml, minimising activation effort
+#   ∫Σa² dt instead of muscle stress (the issue's activation² variant).
+# Introduction: everything else as steady_90rpm.yaml (extends it); the stress goal stays
+#   in the file with weight 0 (its term reads 0). docs/pedal.md compares the variants.
+# States: as steady_90rpm.yaml.
+# Controls: as steady_90rpm.yaml.
+# Parameters: none.
+extends: steady_90rpm.yaml
+name: pedal_steady_90rpm_activation
+goals:
+  stress: {weight: 0.0}
+  activation: {type: integral, output: muscle_activations, exponent: 2}

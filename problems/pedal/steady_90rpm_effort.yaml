@@ -1,0 +1,12 @@
+# Objective: the steady 90 rpm revolution of steady_90rpm.yaml, minimising excitation effort
+#   ∫Σe² dt (the controls' squares, as Moco's effort goal) instead of muscle stress.
+# Introduction: everything else as steady_90rpm.yaml (extends it); the stress goal stays
+#   in the file with weight 0 (its term reads 0). docs/pedal.md compares the variants.
+# States: as steady_90rpm.yaml.
+# Controls: as steady_90rpm.yaml.
+# Parameters: none.
+extends: steady_90rpm.yaml
+name: pedal_steady_90rpm_effort
+goals:
+  stress: {weight: 0.0}
+  effort: {type: effort, controls: "/control/.*/excitation"}
