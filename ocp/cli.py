@@ -112,6 +112,11 @@ def _overrides(items: list[str]) -> dict:
     return out
 
 
+def _keys(args, overrides: dict | None) -> dict:
+    """The key-path overrides of a command: the Python API's `overrides` if given, else ``--set``."""
+    return _overrides(args.set) if overrides is None else overrides
+
+
 def _cmd_check(args) -> int:
     from .problem.phases import PhasedSpec, load_spec
     from .problem.problem import build_problem
@@ -179,7 +184,7 @@ def _check_static(args, kind: str) -> int:
     from .static.compare import load_compare_spec, static_spec_for
 
     if kind == "compare":
-        spec = load_compare_spec(args.problem, _overrides(args.set) if overrides is None else overrides)
+        spec = load_compare_spec(args.problem, _overrides(args.set))
         dyn = load_spec(spec.dynamic)
         static_spec_for(spec, dyn.model, ".", False, getattr(dyn, "external_loads", None))
         print(f"compare {spec.name} ({spec.file}): dynamic problem {spec.dynamic}, then static optimisation on its "
@@ -349,7 +354,7 @@ def _static(args, overrides: dict | None = None):
     from .static import load_static_spec
 
     t0 = time.perf_counter()
-    spec = load_static_spec(args.problem, _overrides(args.set) if overrides is None else overrides)
+    spec = load_static_spec(args.problem, _keys(args, overrides))
     _, sol, out = _run_static(spec, args.out, t0)
     return (0 if sol.success else 1), out, sol
 
@@ -391,7 +396,7 @@ def _compare(args, overrides: dict | None = None):
     from .static.compare import load_compare_spec, static_spec_for, write_comparison
 
     t0 = time.perf_counter()
-    spec = load_compare_spec(args.problem, _overrides(args.set) if overrides is None else overrides)
+    spec = load_compare_spec(args.problem, _keys(args, overrides))
     dyn_spec = load_spec(spec.dynamic)
     if isinstance(dyn_spec, PhasedSpec):
         raise InputError(f"{spec.file}: dynamic", "a multi-phase problem: compare takes single-phase problems")
@@ -425,7 +430,7 @@ def _sweep(args, overrides: dict | None = None):
 
     if args.workers is not None and args.workers < 0:
         raise InputError("--workers", f"expected a number of workers >= 0, got {args.workers}")
-    study = load_study_spec(args.study, _overrides(args.set) if overrides is None else overrides)
+    study = load_study_spec(args.study, _keys(args, overrides))
     check_study(study)
     run_dir = check_resume(study, args.resume) if args.resume else new_study_dir(args.out, study)
     kinds = ", ".join(f"{a.column} ({len(a.values)} values, {'NLP parameter' if a.kind == 'parameter' else 'rebuilt'})"
@@ -505,7 +510,7 @@ def _solve(args, overrides: dict | None = None):
     from .run import summary
 
     t0 = time.perf_counter()
-    spec = load_spec(args.problem, _overrides(args.set) if overrides is None else overrides)
+    spec = load_spec(args.problem, _keys(args, overrides))
     phased = isinstance(spec, PhasedSpec)
     tmp, final = new_run_dir(args.out, spec.name)
     out = None

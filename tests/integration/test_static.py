@@ -285,6 +285,8 @@ def test_compare_writes_the_static_vs_dynamic_report(tmp_path, capsys):
     compare = {"kind": "compare", "name": "cmp", "dynamic": "swing.yaml",
                "static": {"static": {"physiology": True}, "reserves": {"theta": 1.0}, "time": [0.01, 1.0]}}
     path = _write(tmp_path, compare, "cmp.yaml")
+    assert main(["check", str(path)]) == 0  # `sinew check` of a compare file (a NameError once)
+    assert "then static optimisation on its motion; valid" in capsys.readouterr().out
     assert main(["compare", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     run = next((tmp_path / "out" / "cmp").iterdir())
     info = json.loads((run / "summary.json").read_text())
