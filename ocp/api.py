@@ -9,8 +9,8 @@
     >>> same = ocp.load_run("results/pendulum_swing_up/20261222-101500-abc1234")
 
 Names mirror the YAML and the run directory: key paths are the problem file's (``goals.effort.weight``,
-``model.bodies.rod.mass``), variables are the trajectory's (``/q/<coordinate>``, ``/u/<coordinate>``,
-``/control/<actuator>``, ``/activation/<muscle>``, ...), and outputs are the model's
+``model.bodies.rod.mass``), variables are the trajectory's (``/q/<coordinate>``, ``/qdot/<coordinate>``,
+``/control/<actuator>``, ``/muscle/<muscle>/activation``, ...), and outputs are the model's
 ``outputs.sto`` columns (muscle forces, joint reactions, contact forces; SI units). A failed
 solve is a failed :class:`Result` (``success`` False, Ipopt's status): sampling it raises unless
 asked for the last iterate with ``failed_ok=True``.
@@ -18,7 +18,6 @@ asked for the last iterate with ``failed_ok=True``.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -58,13 +57,12 @@ def load_problem(path: str | Path, overrides: dict[str, Any] | None = None) -> P
 def load_run(run_dir: str | Path) -> Result:
     """A run (``sinew solve``/``static``), comparison or study directory as a :class:`Result`;
     nothing in it is changed."""
-    from .io.report import _summary, run_kind
+    from .io.report import read_summary, run_kind
     from .io.results import read_run_solution
 
     folder = Path(run_dir)
     kind = run_kind(folder)
-    summary = (json.loads((folder / "study.json").read_text(encoding="utf-8")) if kind == "study"
-               else _summary(folder))
+    summary = read_summary(folder)
     solution = None
     if (folder / "solution.npz").is_file():
         stored = read_run_solution(folder)
@@ -151,7 +149,9 @@ class ProblemFile:
                                 guess=str(guess.run_dir if isinstance(guess, Result) else guess) if guess else None)
         if kind == "problem":
             _, folder, run, sol = cli._solve(ns, self.overrides)
-            return Result("problem", load_run(folder).summary, folder, sol, run)
+            from .io.report import read_summary
+
+            return Result("problem", read_summary(folder), folder, sol, run)
         if guess is not None:
             raise InputError(f"{self.path}: kind", f"a {kind} file takes no guess")
         folder = {"static": cli._static, "compare": cli._compare, "study": cli._sweep}[kind](ns, self.overrides)[1]
@@ -205,12 +205,9 @@ class Result:
 
     @property
     def success(self) -> bool:
-        s = self.summary
-        if "success" in s:  # static, compare
-            return bool(s["success"])
-        if "status" in s:  # solve: "success" or "failed"
-            return s["status"] == "success"
-        return s.get("failed") == 0 and s.get("written") == s.get("points")  # a study: every point converged
+        from .io.report import run_success
+
+        return bool(run_success(self.summary))
 
     @property
     def status(self) -> str:
@@ -254,12 +251,9 @@ class Result:
                                   (sol.algebraic_names, sol.algebraics)):
                 out.update({n: (sol.time, values[i]) for i, n in enumerate(names)})
         if self.run is not None and sol is not None:
-            from .analysis.metrics import evaluate_along
+            from .analysis.metrics import model_outputs
 
-            model = self.run.phases[0].problem.model
-            names, fn = model.output_table
-            values = evaluate_along(model, sol, fn)
-            out.update({n: (sol.time, values[i]) for i, n in enumerate(names)})
+            out.update({n: (sol.time, v) for n, v in model_outputs(self.run.phases[0].problem.model, sol).items()})
         elif self.run_dir is not None:
             for file in ("outputs.sto", "activations.sto", "forces.sto"):
                 if (self.run_dir / file).is_file():

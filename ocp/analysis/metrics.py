@@ -50,6 +50,13 @@ def evaluate_along(model, sol, fn) -> np.ndarray:
     return np.array(fn.map(n)(X, Z, U, np.tile(P.reshape(-1, 1), (1, n)))).reshape(-1, n)
 
 
+def model_outputs(model, sol) -> dict[str, np.ndarray]:
+    """Every output of `model` (``output_table``: one column per component, SI units) at the
+    grid points of `sol`, by column name."""
+    names, fn = model.output_table
+    return dict(zip(names, evaluate_along(model, sol, fn)))
+
+
 def body_weight(skeleton) -> float:
     """Total mass × |g| (N)."""
     return skeleton.spec.total_mass * float(np.linalg.norm(skeleton.spec.gravity))

@@ -52,11 +52,30 @@ def run_kind(folder: Path) -> str:
         return "study"
     if not (folder / "summary.json").is_file():
         raise InputError(str(folder), "not a sinew run directory (expected summary.json, or study.yaml for a study)")
-    return str(_summary(folder).get("kind", "solve"))
+    return str(_read_json(folder / "summary.json").get("kind", "solve"))
 
 
-def _summary(folder: Path) -> dict:
-    path = folder / "summary.json"
+def read_summary(folder: Path) -> dict:
+    """A run's summary.json, a study's study.json (its overview), or {} when it has neither."""
+    for name in ("summary.json", "study.json"):
+        if (folder / name).is_file():
+            return _read_json(folder / name)
+    return {}
+
+
+def run_success(summary: dict) -> bool | None:
+    """Whether a run (``status`` success/failed), static or comparison (``success``) or study
+    (every point written and converged) succeeded; None when the summary does not say."""
+    if "success" in summary:
+        return bool(summary["success"])
+    if "status" in summary:
+        return summary["status"] == "success"
+    if "failed" in summary and "points" in summary:
+        return summary["failed"] == 0 and summary.get("written") == summary["points"]
+    return None
+
+
+def _read_json(path: Path) -> dict:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -163,7 +182,7 @@ def summary_tables(summary: dict) -> str:
         out.append(f"<h3>{html.escape(key)}</h3>")
         if isinstance(value, list):
             out.append(table(value))
-        elif value and all(isinstance(v, dict) for v in value.values()):
+        elif all(isinstance(v, dict) for v in value.values()):
             out.append(table([{"": k, **v} for k, v in value.items()]))
         else:
             out.append(table([{"key": k, "value": v} for k, v in value.items()]))
@@ -227,11 +246,9 @@ def render(folder: str | Path) -> str:
     """The report page of a run, comparison, static or study directory, as HTML text."""
     folder = Path(folder)
     kind = run_kind(folder)
-    summary = _summary(folder) if (folder / "summary.json").is_file() else {}
-    if kind == "study" and (folder / "study.json").is_file():
-        summary = json.loads((folder / "study.json").read_text(encoding="utf-8"))
+    summary = read_summary(folder)
     name = summary.get("problem") or summary.get("study") or folder.name
-    success = summary.get("success", {"success": True, "failed": False}.get(summary.get("status")))
+    success = run_success(summary) if kind != "study" else None  # a study's points say for themselves
     status = summary.get("ipopt_status") or summary.get("status", "")
     verdict = ("" if success is None else f'<p class="{"ok" if success else "failed"}">'
                f'{"solved" if success else "FAILED (the numbers are the last iterate, not a solution)"}'

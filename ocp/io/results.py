@@ -111,12 +111,9 @@ def _write_trajectory(folder: Path, phase, traj, name: str, meta: dict | None = 
 def write_outputs(path: Path, phase, traj, name: str) -> None:
     """outputs.sto: every model output (``dynamics.output`` names: forces, joint reactions,
     positions, muscle quantities, ...; one column per component, SI units) at the grid points."""
-    from ..analysis.metrics import evaluate_along
+    from ..analysis.metrics import model_outputs
 
-    model = phase.problem.model
-    names, fn = model.output_table
-    values = evaluate_along(model, traj, fn)
-    write_sto(path, traj.time, dict(zip(names, values)), name=f"{name} outputs")
+    write_sto(path, traj.time, model_outputs(phase.problem.model, traj), name=f"{name} outputs")
 
 
 def write_meta(tmp: Path, spec, summary: dict) -> None:
