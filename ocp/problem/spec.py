@@ -431,11 +431,9 @@ def parse_problem(data: Mapping, file: str, prefix: str = "") -> ProblemSpec:
             r.fail(f"{key}.directions", f"expected distinct axes among 0, 1, 2 (x, y, z), got {describe(dirs)}")
         if dyn.get("mode", "implicit") != "implicit":
             r.fail(key, "loop constraints need implicit dynamics (dynamics.mode: implicit)")
-        alpha = lp.get("baumgarte", 0.0)
-        if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not 0.0 <= alpha < float("inf"):
-            r.fail(f"{key}.baumgarte", f"expected a rate >= 0 (1/s), got {describe(alpha)}")
+        alpha = r.number(lp.get("baumgarte", 0.0), f"{key}.baumgarte", "1/s", minimum=0.0)
         loops.append(LoopSpec(r.name(lname, key), r.name(lp["point_a"], f"{key}.point_a"),
-                              r.name(lp["point_b"], f"{key}.point_b"), tuple(dirs), r.where(key), float(alpha)))
+                              r.name(lp["point_b"], f"{key}.point_b"), tuple(dirs), r.where(key), alpha))
     muscles = None
     if dyn.get("muscles") not in (None, False):
         mo = r.mapping({} if dyn["muscles"] is True else dyn["muscles"], "dynamics.muscles",

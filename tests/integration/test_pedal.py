@@ -51,8 +51,10 @@ def test_a_periodic_revolution_at_90_rpm_with_closed_loops_and_balanced_energy(c
 
 
 def test_baumgarte_rate_is_checked(tmp_path):
-    with pytest.raises(InputError, match="baumgarte.*expected a rate >= 0"):
+    with pytest.raises(InputError, match=r"loops\.right\.baumgarte: expected a number >= 0\.0 1/s, got -1\.0"):
         load_problem_spec(PROBLEM, {**COARSE, "dynamics.loops.right.baumgarte": -1.0})
+    with pytest.raises(InputError, match="baumgarte: expected a finite number"):
+        load_problem_spec(PROBLEM, {**COARSE, "dynamics.loops.left.baumgarte": float("inf")})
 
 
 @pytest.mark.slow
