@@ -195,11 +195,8 @@ def pedal_metrics(run, sol) -> dict:
     t = sol.time
     duration = float(t[-1] - t[0])
     crank, omega = sol.get("/q/crank_angle"), sol.get("/qdot/crank_angle")
-    values = getattr(sol, "parameters", None) or {}
-    load = 0.0
-    for ps in run.problem.spec.passive:
-        c = values.get(f"passive/{ps.coordinate}/damping", ps.damping)
-        load += _integral(t, c * sol.get(f"/qdot/{ps.coordinate}") ** 2)  # J dissipated by the dampers
+    load = sum(_integral(t, output_along(run, sol, f"passive/{ps.coordinate}/dissipated_power")[0])
+               for ps in run.problem.spec.passive)  # J taken out by the dampers (their NLP parameter values)
     forces, speeds = output_along(run, sol, "muscle_forces"), output_along(run, sol, "muscle_tendon_speeds")
     muscle = _integral(t, np.sum(-forces * speeds, axis=0))  # J done by the muscles (shortening +)
     q = np.array([sol.get(f"/q/{c}") for c in sk.coordinate_names])

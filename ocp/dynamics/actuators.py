@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 
 from ..errors import InputError, suggest
-from .component import Base, Declaration, System, Variable
+from .component import Base, Declaration, Outputs, System, Variable
 
 
 class CoordinateActuators(Base):
@@ -55,7 +55,14 @@ class PassiveElements(Base):
 
     def forces(self, s: System) -> None:
         names = self.skeleton.coordinate_names
+        self._dissipated = {}
         for ps in self.passive:
             i = names.index(ps.coordinate)
             k_, d_, r_ = (s.param(f"passive/{ps.coordinate}/{a}", getattr(ps, a)) for a in self.COEFFICIENTS)
             s.tau[i] += -k_ * (s.q[i] - r_) - d_ * s.v[i]
+            self._dissipated[ps.coordinate] = d_ * s.v[i] ** 2
+
+    def outputs(self, s: System) -> Outputs:
+        """``passive/<c>/dissipated_power`` (W): damping × speed², what the damper takes out."""
+        return {f"passive/{ps.coordinate}/dissipated_power": (lambda c=ps.coordinate: self._dissipated[c])
+                for ps in self.passive}

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ocp.errors import InputError
@@ -38,6 +39,9 @@ def test_a_periodic_revolution_at_90_rpm_with_closed_loops_and_balanced_energy(c
     m = info["metrics"]
     assert m["cadence_rpm"] == pytest.approx(90.0, abs=1e-6)  # one revolution in 2/3 s, by the bounds
     assert 265.0 <= m["mean_power_w"] < 300.0
+    t, w = sol.time, sol.get("/qdot/crank_angle")
+    by_hand = 2.983 * float(np.sum(0.5 * np.diff(t) * (w[1:] ** 2 + w[:-1] ** 2))) / (t[-1] - t[0])
+    assert m["mean_power_w"] == pytest.approx(by_hand, rel=1e-12)  # the damper's c w^2, averaged
     assert m["loop_closure_error_m"] < 1e-4  # Baumgarte-stabilised (the unstabilised drift: slow test)
     assert m["energy_balance_error"] < 1e-3  # muscle work = damper work + change in mechanical energy
     for name in ("/qdot/crank_angle", "/q/ankle_angle_r", "/muscle/soleus_r/activation"):  # periodic
